@@ -1,13 +1,16 @@
-# krcell_motion: frames, robot models, kinematics, motion profiles and path geometry.
+# krcell_motion: frames, robot models, kinematics, motion profiles, path geometry, and the
+# advance-run planner / main-run interpolator (main_run.h).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 
 add_library(krcell_motion STATIC
   blend.cpp
+  block_profile.cpp
   correction.cpp
   follower.cpp
   frame.cpp
   kinematics.cpp
+  main_run.cpp
   path.cpp
   profile.cpp
   ptp.cpp

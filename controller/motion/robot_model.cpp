@@ -92,6 +92,8 @@ void validate_robot_model(const RobotModel& m) {
     if (!(a.apo_dis_ptp_deg >= 0)) fail(w + ".apo_dis_ptp", "must be >= 0");
   }
   if (!(m.wrist_singularity_deg >= 0)) fail("wrist_singularity_band", "must be >= 0");
+  if (!(m.techin_max_offset_mm >= 0)) fail("techin.max_offset", "must be >= 0");
+  if (!(m.techin_max_rate_mm_s >= 0)) fail("techin.max_rate", "must be >= 0");
 }
 
 RobotModel load_robot_model(const std::filesystem::path& file) {
@@ -105,8 +107,9 @@ RobotModel load_robot_model(const std::filesystem::path& file) {
     r.fail("<yaml>", "line " + std::to_string(e.mark.line + 1) + ", column " +
                          std::to_string(e.mark.column + 1) + ": " + e.msg);
   }
-  r.check_keys(root, "",
-               {"name", "description", "sources", "opw", "axes", "wrist_singularity_band"});
+  r.check_keys(
+      root, "",
+      {"name", "description", "sources", "opw", "axes", "wrist_singularity_band", "techin"});
   RobotModel m;
   m.source = file;
   m.name = r.text(root, "", "name");
@@ -143,6 +146,11 @@ RobotModel load_robot_model(const std::filesystem::path& file) {
     d.apo_dis_ptp_deg = r.number_or(a, w, "apo_dis_ptp", 90.0);
   }
   m.wrist_singularity_deg = r.number_or(root, "", "wrist_singularity_band", 0.01812);
+  if (const YAML::Node t = root["techin"]) {
+    r.check_keys(t, "techin", {"max_offset", "max_rate"});
+    m.techin_max_offset_mm = r.number_or(t, "techin", "max_offset", m.techin_max_offset_mm);
+    m.techin_max_rate_mm_s = r.number_or(t, "techin", "max_rate", m.techin_max_rate_mm_s);
+  }
   validate_robot_model(m);
   return m;
 }

@@ -49,6 +49,10 @@ struct RobotModel {
   std::array<AxisData, kAxisCount> axes;
   /// Wrist singularity band in degrees around A5 = 0 (manual: +-0.01812 deg).
   double wrist_singularity_deg = 0.01812;
+  /// $TECHIN path correction limits (optional YAML `techin: {max_offset: mm, max_rate: mm/s}`):
+  /// largest total correction and largest change of the applied correction.
+  double techin_max_offset_mm = 50;
+  double techin_max_rate_mm_s = 100;
 };
 
 /// A bad model file. what() reads "<file>: <key>: <problem>".

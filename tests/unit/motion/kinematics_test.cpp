@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 
 #include "motion/frame.h"
@@ -139,9 +140,9 @@ AxisVector random_axes(const RobotModel& m, std::mt19937_64& rng) {
   return q;
 }
 
-class KinematicsProperty : public ::testing::TestWithParam<const char*> {};
+class KinematicsProperty : public ::testing::TestWithParam<std::string> {};
 
-std::string ModelTestName(const ::testing::TestParamInfo<const char*>& param_info) {
+std::string ModelTestName(const ::testing::TestParamInfo<std::string>& param_info) {
   std::string s = param_info.param;
   for (char& ch : s) {
     if (ch == '-') ch = '_';
@@ -185,6 +186,8 @@ TEST_P(KinematicsProperty, ForwardOfInverseIsIdentity) {
   }
   EXPECT_GT(checked_contains, count * 9 / 10);
   RecordProperty("worst_error_mm", std::to_string(worst));
+  std::printf("%s: %ld poses, worst FK(IK(p)) error %.3g mm (orientation at 1 m)\n",
+              GetParam().c_str(), count, worst);
 }
 
 // Every shipped model uses the KUKA axis conventions: the home position {0,-90,90,0,0,0} has the
@@ -253,8 +256,9 @@ TEST_P(KinematicsProperty, NearestKeepsStatusAndMinimisesTravel) {
   }
 }
 
+// Every model shipped in configs/robots.
 INSTANTIATE_TEST_SUITE_P(Models, KinematicsProperty,
-                         ::testing::Values("kr6-2", "kr6-r900-sixx", "kr16-2", "kr210-r2700-2"),
+                         ::testing::ValuesIn(list_robot_models(testing::robots_dir())),
                          ModelTestName);
 
 TEST(Kinematics, WristSingularityPolicy) {

@@ -80,6 +80,17 @@ TEST_F(BadModelFile, GoodOneLoads) {
   EXPECT_DOUBLE_EQ(m.axes[5].apo_dis_ptp_deg, 90);  // default
 }
 
+TEST_F(BadModelFile, TechinLimits) {
+  const RobotModel d = load_robot_model(write(good()));
+  EXPECT_DOUBLE_EQ(d.techin_max_offset_mm, 50);  // documented defaults
+  EXPECT_DOUBLE_EQ(d.techin_max_rate_mm_s, 100);
+  const RobotModel m = load_robot_model(write(good() + "techin: {max_offset: 12, max_rate: 7}\n"));
+  EXPECT_DOUBLE_EQ(m.techin_max_offset_mm, 12);
+  EXPECT_DOUBLE_EQ(m.techin_max_rate_mm_s, 7);
+  expect_error(good() + "techin: {max_offset: 12, speed: 7}\n", "techin.speed");
+  expect_error(good() + "techin: {max_rate: -1}\n", "techin.max_rate");
+}
+
 TEST_F(BadModelFile, MissingKey) {
   std::string s = good();
   s.replace(s.find("c3: 5, "), 7, "");
