@@ -4,3 +4,5 @@ file(GLOB KRCELL_VM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(krcell_vm STATIC ${KRCELL_VM_SOURCES})
 target_include_directories(krcell_vm PUBLIC ${KRCELL_SOURCE_DIR}/controller)
 target_link_libraries(krcell_vm PUBLIC krcell_krl krcell_system krcell_motion PRIVATE krcell_warnings)
+target_compile_definitions(krcell_vm PRIVATE
+                           KRCELL_DEFAULT_ROBOTS_DIR="${KRCELL_SOURCE_DIR}/configs/robots")

@@ -1,6 +1,7 @@
 #include "vm/builtins.h"
 
 #include <bit>
+#include <cctype>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -19,13 +20,22 @@ struct Named {
   BuiltinId id;
 };
 constexpr Named kNames[] = {
-    {"ABS", BuiltinId::AbsR},        {"SQRT", BuiltinId::Sqrt},
-    {"SIN", BuiltinId::Sin},         {"COS", BuiltinId::Cos},
-    {"TAN", BuiltinId::Tan},         {"ACOS", BuiltinId::Acos},
-    {"ATAN2", BuiltinId::Atan2},     {"STRDECLLEN", BuiltinId::StrDeclLen},
-    {"STRLEN", BuiltinId::StrLen},   {"STRCLEAR", BuiltinId::StrClear},
-    {"STRADD", BuiltinId::StrAdd},   {"STRFIND", BuiltinId::StrFind},
-    {"STRCOMP", BuiltinId::StrComp}, {"STRCOPY", BuiltinId::StrCopy},
+    {"ABS", BuiltinId::AbsR},
+    {"SQRT", BuiltinId::Sqrt},
+    {"SIN", BuiltinId::Sin},
+    {"COS", BuiltinId::Cos},
+    {"TAN", BuiltinId::Tan},
+    {"ACOS", BuiltinId::Acos},
+    {"ATAN2", BuiltinId::Atan2},
+    {"STRDECLLEN", BuiltinId::StrDeclLen},
+    {"STRLEN", BuiltinId::StrLen},
+    {"STRCLEAR", BuiltinId::StrClear},
+    {"STRADD", BuiltinId::StrAdd},
+    {"STRFIND", BuiltinId::StrFind},
+    {"STRCOMP", BuiltinId::StrComp},
+    {"STRCOPY", BuiltinId::StrCopy},
+    {"GET_SIG_INF", BuiltinId::GetSigInf},
+    {"VARSTATE", BuiltinId::VarState},
 };
 
 constexpr double kDeg = std::numbers::pi / 180.0;
@@ -243,6 +253,38 @@ bool run_builtin(Interpreter& vm, BuiltinId id, std::uint32_t* args, std::uint8_
     return false;
   };
   switch (id) {
+    case BuiltinId::VarState: {
+      // VAR_STATE: #DECLARED, #INITIALIZED, #UNKNOWN (ordinals 1, 2, 3 in $OPERATE.DAT).
+      const std::string path = string_arg(vm, arg(args, args_valid, 0));
+      const Interpreter::Resolved res = vm.resolve(path);
+      if (!res.found) return int_result(3);
+      bool all = res.count > 0;
+      for (std::uint32_t k = 0; k < res.count && all; ++k) {
+        const std::uint8_t* v =
+            vm.valid_at(res.addr >= 0 ? res.addr + static_cast<std::int32_t>(k)
+                                      : res.addr - static_cast<std::int32_t>(k));
+        all = v != nullptr && *v != 0;
+      }
+      return int_result(all ? 2 : 1);
+    }
+    case BuiltinId::GetSigInf: {
+      // SIGINF {TYP, DTYP, IDX, LEN} (manual 5.3.2); ordinals of SIG_TYP IN,OUT,INV and
+      // SIG_DTYP SYSI,SYSB,USRI,USRB as declared in $OPERATE.DAT.
+      std::string name = string_arg(vm, arg(args, args_valid, 0));
+      for (char& ch : name) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+      const SignalInfo* found = nullptr;
+      for (const SignalInfo& si : vm.image().signals) {
+        if (si.name == name) found = &si;
+      }
+      result[0] = found ? (found->output ? 2u : 1u) : 3u;
+      result[1] =
+          found ? (found->system ? (found->width > 1 ? 1u : 2u) : (found->width > 1 ? 3u : 4u))
+                : 2u;
+      result[2] = found ? found->first : 0u;
+      result[3] = found ? found->width : 0u;
+      for (int k = 0; k < 4; ++k) result_valid[k] = 1;
+      return true;
+    }
     case BuiltinId::AbsI: {
       const auto v = static_cast<std::int32_t>(args[0]);
       return int_result(v < 0 ? -static_cast<std::int64_t>(v) : v);

@@ -30,6 +30,8 @@ enum class BuiltinId : std::int32_t {
   StrFind,
   StrComp,
   StrCopy,
+  GetSigInf,
+  VarState,
   GeoOp,  ///< the geometric operator ':' (not callable by name)
 };
 

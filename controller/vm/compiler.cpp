@@ -5,6 +5,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <unordered_map>
 
 #include "krl/ast.h"
@@ -110,6 +111,94 @@ class Compiler {
     }
     img_.module_init.assign(p_.modules.size(), -1);
     for (const ModuleInfo& m : p_.modules) compile_module_init(m);
+    // Interrupt conditions and actions, as codes of their own (collected while compiling).
+    for (std::size_t i = 0; i < deferred_interrupts_.size(); ++i) {
+      compile_interrupt(deferred_interrupts_[i]);
+    }
+    for (const auto& [an, index, module] : deferred_analog_) compile_analog(an, index, module);
+    for (const auto& [trig, index, module] : deferred_triggers_) {
+      const std::size_t codes_before = img_.codes.size();
+      try {
+        img_.triggers[index].code =
+            compile_fragment("$TRIGGER_" + std::to_string(index + 1), module, false, [&] {
+              stmt(trig->action);
+              stmt_start_ = true;
+              emit(Op::RET, 0, 0, 0, 0, trig->action->loc);
+            });
+      } catch (const CompileError& e) {
+        img_.codes.resize(codes_before);
+        code_ = nullptr;
+        img_.triggers[index].unsupported = "TRIGGER on runtime variables (" + e.detail + ")";
+      }
+    }
+    for (const auto& [expr, index, module] : deferred_cyc_) {
+      const std::size_t codes_before = img_.codes.size();
+      try {
+        img_.cyc_exprs[index].code =
+            compile_fragment("$CYCFLAG_" + std::to_string(index + 1), module, true, [&] {
+              const Operand c = bool_value(expr);
+              emit(Op::RET_VAL, c.ref, 1, 0, 0, expr->loc);
+            });
+      } catch (const CompileError& e) {
+        img_.codes.resize(codes_before);
+        code_ = nullptr;
+        img_.cyc_exprs[index].unsupported = "$CYCFLAG on runtime variables (" + e.detail + ")";
+      }
+    }
+  }
+
+  struct DeferredInterrupt {
+    const ast::InterruptDeclStmt* decl;
+    std::uint32_t index;
+    const RoutineInfo* routine;
+  };
+
+  /// Compiles `body` as a parameterless code of its own in the given module.
+  template <typename F>
+  std::int32_t compile_fragment(std::string name, const std::string& module, bool function,
+                                F&& body) {
+    Code code;
+    code.name = std::move(name);
+    code.module = module;
+    code.function = function;
+    code.result_cells = function ? 1 : 0;
+    code_ = &code;
+    barrier_ = 0;
+    routine_ = nullptr;
+    local_.clear();
+    labels_.clear();
+    pending_gotos_.clear();
+    loops_.clear();
+    temp_base_ = next_temp_ = max_cells_ = 0;
+    stmt_start_ = true;
+    body();
+    code.frame_cells = max_cells_;
+    code_ = nullptr;
+    img_.codes.push_back(std::move(code));
+    return static_cast<std::int32_t>(img_.codes.size() - 1);
+  }
+
+  void compile_interrupt(const DeferredInterrupt& di) {
+    InterruptDecl& decl = img_.interrupts[di.index];
+    const std::string tag = std::to_string(di.index + 1);
+    const std::size_t codes_before = img_.codes.size();
+    try {
+      decl.cond_code = compile_fragment("$INT_WHEN_" + tag, decl.module, true, [&] {
+        const Operand c = bool_value(di.decl->condition);
+        emit(Op::RET_VAL, c.ref, 1, 0, 0, di.decl->condition->loc);
+      });
+      decl.action_code = compile_fragment("$INT_DO_" + tag, decl.module, false, [&] {
+        stmt(di.decl->action);
+        stmt_start_ = true;
+        emit(Op::RET, 0, 0, 0, 0, di.decl->action->loc);
+      });
+    } catch (const CompileError& e) {
+      // Conditions and arguments on runtime variables of the declaring routine need its frame.
+      img_.codes.resize(codes_before);
+      code_ = nullptr;
+      decl.cond_code = decl.action_code = -1;
+      decl.unsupported = "interrupt on runtime variables (" + e.detail + ")";
+    }
   }
 
  private:
@@ -152,6 +241,37 @@ class Compiler {
     system_static("$OUT", tt.array_of(tt.bool_type(), 1, bits));
     system_static("$ANIN", tt.array_of(tt.real_type(), 1, chans));
     system_static("$ANOUT", tt.array_of(tt.real_type(), 1, chans));
+    // Signals for GET_SIG_INF: the program's, then the controller's PLC interface as a KR C
+    // without a PLC has it ($MOVE_ENABLE on $IN[1025], always TRUE; the other interface inputs
+    // on $IN[1026], always FALSE).
+    for (const Symbol& s : p_.symbols) {
+      if (s.kind != SymKind::Signal || s.signal.first == 0) continue;
+      if (s.signal.io != IoKind::In && s.signal.io != IoKind::Out) continue;
+      img_.signals.push_back(SignalInfo{std::string(s.name), s.signal.io == IoKind::Out, false,
+                                        s.signal.first, s.signal.width()});
+    }
+    for (std::string_view n :
+         {"$EXT_START", "$DRIVES_ON", "$DRIVES_OFF", "$CONF_MESS", "$I_O_ACT"}) {
+      img_.signals.push_back(SignalInfo{std::string(n), false, true, 1026, 1});
+    }
+    img_.signals.push_back(SignalInfo{"$MOVE_ENABLE", false, true, 1025, 1});
+    // The variables the controller reads for every motion and writes from the main run exist
+    // whether or not the program names them.
+    static constexpr std::string_view kMotionVars[] = {
+        "$VEL_AXIS",     "$ACC_AXIS",   "$VEL",         "$ACC",      "$APO",
+        "$ORI_TYPE",     "$CIRC_TYPE",  "$IPO_MODE",    "$TOOL",     "$BASE",
+        "$ROBROOT",      "$SINGUL_POS", "$ADVANCE",     "$OV_PRO",   "$POS_ACT",
+        "$AXIS_ACT",     "$VEL_ACT",    "$TOOL_C",      "$BASE_C",   "$IPO_MODE_C",
+        "$POS_INT",      "$AXIS_INT",   "$MODE_OP",     "$PRO_MODE", "$POS_BACK",
+        "$POS_FOR",      "$POS_RET",    "$AXIS_BACK",   "$AXIS_FOR", "$AXIS_RET",
+        "$WORLD",        "$NULLFRAME",  "$AXIS_ACTMOD", "$TECHIN",   "$POS_ACT_MES",
+        "$AXIS_ACT_MEAS"};
+    for (const Symbol& s : p_.symbols) {
+      if (s.kind != SymKind::SystemVar) continue;
+      for (std::string_view n : kMotionVars) {
+        if (s.name == n) system_static(s.name, s.type);
+      }
+    }
     for (const Symbol& s : p_.symbols) {
       if (s.kind != SymKind::Variable && s.kind != SymKind::Constant) continue;
       if (s.storage == Storage::DataList || s.storage == Storage::Global) {
@@ -426,6 +546,9 @@ class Compiler {
       const std::size_t loops = loops_.size();
       const std::uint32_t saved_base = temp_base_;
       stmt_start_ = true;
+      continue_active_ = continue_next_;
+      continue_next_ = false;
+      adv_stop_done_ = false;
       try {
         stmt(s);
       } catch (const CompileError& e) {
@@ -460,11 +583,42 @@ class Compiler {
                a->value->loc);
           return;
         }
-        assign(place(a->target), a->value, loc);
+        if (out_c_assign(a)) return;
+        const Place pl = place(a->target);
+        assign(pl, a->value, loc);
+        const std::string_view root = root_system_name(a->target);
+        if (root == "$ANOUT") {
+          // Manual 5.5.1: values beyond +-1.0 are cut off.
+          emit(Op::CLIP_R, pl.ref, pl.indirect ? 1 : 0, 0, 0, loc);
+        } else if (root == "$CYCFLAG" && routine_ != nullptr) {
+          const auto* ix = ast::dyn_cast<ast::IndexExpr>(a->target);
+          if (ix && ix->indices.size() == 1 && ix->indices[0]) {
+            const Operand i = value_as(ix->indices[0], p_.types.int_type());
+            img_.cyc_exprs.emplace_back();
+            deferred_cyc_.emplace_back(a->value, img_.cyc_exprs.size() - 1, code_->module);
+            emit(Op::CYC_SET, i.ref, static_cast<std::int32_t>(img_.cyc_exprs.size() - 1), 0, 0,
+                 loc);
+          }
+        }
         return;
       }
       case K::Call: {
         const auto* c = ast::dyn_cast<ast::CallStmt>(s);
+        if (c->callee.upper == "PULSE" && c->args.size() == 3 && c->args[0] && c->args[1] &&
+            c->args[2]) {
+          // PULSE (output, level, seconds), manual 5.4: stops the advance run.
+          advance_stop(loc, true);
+          const Place out = place(c->args[0]);
+          Ref addr = out.ref;
+          if (!out.indirect) {
+            addr = temp(1);
+            emit(Op::LEA, addr, out.ref, 0, 0, loc);
+          }
+          const Operand level = value_as(c->args[1], p_.types.bool_type());
+          const Operand secs = value_as(c->args[2], p_.types.real_type());
+          emit(Op::PULSE, addr, level.ref, secs.ref, 0, loc);
+          return;
+        }
         call(c->callee, c->sema_symbol, c->args, loc, nullptr);
         return;
       }
@@ -539,23 +693,36 @@ class Compiler {
         return;
       case K::WaitFor: {
         const auto* w = ast::dyn_cast<ast::WaitForStmt>(s);
+        advance_stop(loc, true);
         const std::uint32_t top = here();
+        WaitText text;
+        const ast::Expr* index = nullptr;
+        wait_text(w->cond, text, index);
+        Ref index_ref = 0;
+        if (index != nullptr) {
+          text.has_index = true;
+          index_ref = value_as(index, p_.types.int_type()).ref;
+        }
+        img_.wait_texts.push_back(std::move(text));
         const Operand c = bool_value(w->cond);
-        emit(Op::WAIT_FOR, static_cast<std::int32_t>(top), c.ref, 0, 0, loc);
+        emit(Op::WAIT_FOR, static_cast<std::int32_t>(top), c.ref,
+             static_cast<std::int32_t>(img_.wait_texts.size()), index_ref, loc);
         return;
       }
       case K::WaitSec: {
         const auto* w = ast::dyn_cast<ast::WaitSecStmt>(s);
+        advance_stop(loc, true);
         const Operand t = value_as(w->seconds, p_.types.real_type());
         emit(Op::WAIT_SEC, t.ref, 0, 0, 0, loc);
         return;
       }
       case K::Halt:
+        advance_stop(loc, true);
         emit(Op::HALT, 0, 0, 0, 0, loc);
         return;
       case K::Continue:
-        // Suppresses the advance-run stop of the next statement; without a motion planner there
-        // is no advance run to stop, so nothing is emitted.
+        // Suppresses the advance-run stop of the next statement (manual 3.6: the next line).
+        continue_next_ = true;
         return;
       case K::Return: {
         const auto* r = ast::dyn_cast<ast::ReturnStmt>(s);
@@ -570,22 +737,393 @@ class Compiler {
       case K::DeclStmt:
         return;
       case K::Motion:
-        fail(loc, "motion statement (the motion core is not part of this version)");
+        return motion_stmt(ast::dyn_cast<ast::MotionStmt>(s), ast::Approx::None, false);
       case K::Spline:
-        fail(loc, "SPLINE block (the motion core is not part of this version)");
-      case K::InterruptDecl:
-      case K::InterruptCtl:
+        return spline_stmt(ast::dyn_cast<ast::SplineStmt>(s));
+      case K::InterruptDecl: {
+        const auto* d = ast::dyn_cast<ast::InterruptDeclStmt>(s);
+        if (d->priority == nullptr || d->condition == nullptr || d->action == nullptr) {
+          fail(loc, "incomplete INTERRUPT DECL");
+        }
+        advance_stop(loc, false);
+        const Operand prio = value_as(d->priority, p_.types.int_type());
+        InterruptDecl decl;
+        decl.global = d->global;
+        decl.module = code_->module;
+        decl.line = loc.line;
+        img_.interrupts.push_back(std::move(decl));
+        deferred_interrupts_.push_back(
+            {d, static_cast<std::uint32_t>(img_.interrupts.size() - 1), routine_});
+        emit(Op::INT_DECL, static_cast<std::int32_t>(img_.interrupts.size() - 1), prio.ref, 0, 0,
+             loc);
+        return;
+      }
+      case K::InterruptCtl: {
+        const auto* c = ast::dyn_cast<ast::InterruptCtlStmt>(s);
+        Ref n = 0;
+        if (c->number != nullptr) n = value_as(c->number, p_.types.int_type()).ref;
+        emit(Op::INT_CTL, static_cast<std::int32_t>(c->op), n, c->number == nullptr ? 1 : 0, 0,
+             loc);
+        return;
+      }
       case K::Brake:
       case K::Resume:
         fail(loc, "interrupt statement (interrupts are not part of this version)");
-      case K::Trigger:
-        fail(loc, "TRIGGER (triggers are not part of this version)");
+      case K::Trigger: {
+        const auto* t = ast::dyn_cast<ast::TriggerStmt>(s);
+        if (t->trigger != ast::TriggerKind::Distance) fail(loc, "TRIGGER WHEN PATH");
+        if (t->position == nullptr || t->action == nullptr) fail(loc, "incomplete TRIGGER");
+        const Operand pos = value_as(t->position, p_.types.int_type());
+        Operand delay{0, 0};
+        if (t->delay != nullptr) {
+          delay = value_as(t->delay, p_.types.real_type());
+        } else {
+          delay = constant(float_bits(0.0), loc);
+        }
+        TriggerDecl td;
+        td.call = t->action->kind == ast::StmtKind::Call;
+        if (const auto* pl = ast::dyn_cast<ast::IntLit>(t->priority)) {
+          td.prio = static_cast<std::int32_t>(pl->value);
+        } else if (const auto* u = ast::dyn_cast<ast::UnaryExpr>(t->priority)) {
+          if (const auto* ul = ast::dyn_cast<ast::IntLit>(u->operand);
+              ul && u->op == ast::UnaryOp::Neg) {
+            td.prio = -static_cast<std::int32_t>(ul->value);
+          }
+        }
+        img_.triggers.push_back(std::move(td));
+        deferred_triggers_.emplace_back(t, img_.triggers.size() - 1, code_->module);
+        emit(Op::TRIGGER, static_cast<std::int32_t>(img_.triggers.size() - 1), pos.ref, delay.ref,
+             0, loc);
+        return;
+      }
       case K::Analog:
-        fail(loc, "ANIN/ANOUT/DIGIN (cyclic I/O is not part of this version)");
-      case K::Confirm:
-        fail(loc, "CONFIRM (the message window is not part of this version)");
+        return analog_stmt(ast::dyn_cast<ast::AnalogStmt>(s));
+      case K::Confirm: {
+        const auto* c = ast::dyn_cast<ast::ConfirmStmt>(s);
+        if (c->number == nullptr) fail(loc, "CONFIRM without a number");
+        const Operand n = value_as(c->number, p_.types.int_type());
+        emit(Op::CONFIRM, n.ref, 0, 0, 0, loc);
+        return;
+      }
       case K::OnErrorProceed:
         fail(loc, "ON_ERROR_PROCEED (run-time error capture in $ERR is not part of this version)");
+    }
+  }
+
+  /// The manual's message-window text for a WAIT FOR condition (4.3.1): inputs, outputs,
+  /// flags, cyclical flags, timer flags, timers and signals, each optionally negated.
+  void wait_text(const ast::Expr* cond, WaitText& out, const ast::Expr*& index) {
+    bool negated = false;
+    const ast::Expr* e = cond;
+    for (;;) {
+      if (const auto* u = ast::dyn_cast<ast::UnaryExpr>(e); u && u->op == ast::UnaryOp::Not) {
+        negated = !negated;
+        e = u->operand;
+        continue;
+      }
+      if (const auto* b = ast::dyn_cast<ast::BinaryExpr>(e);
+          b && (b->op == ast::BinaryOp::Eq || b->op == ast::BinaryOp::Ne)) {
+        const auto* lit = ast::dyn_cast<ast::BoolLit>(b->rhs);
+        if (lit != nullptr) {
+          if (lit->value == (b->op == ast::BinaryOp::Ne)) negated = !negated;
+          e = b->lhs;
+          continue;
+        }
+      }
+      break;
+    }
+    const std::string no = negated ? "not " : "";
+    if (const auto* n = ast::dyn_cast<ast::NameRef>(e)) {
+      const Symbol* sym = p_.symbol(n->sema_symbol);
+      if (sym && sym->kind == SymKind::Signal) {
+        out.prefix = "Waiting for " + no + std::string(sym->name);
+        return;
+      }
+    }
+    if (const auto* ix = ast::dyn_cast<ast::IndexExpr>(e);
+        ix && ix->indices.size() == 1 && ix->indices[0] != nullptr) {
+      const auto* n = ast::dyn_cast<ast::NameRef>(ix->base);
+      const std::string_view name = n ? n->name.upper : std::string_view();
+      const char* what = name == "$IN"           ? "input "
+                         : name == "$OUT"        ? "output "
+                         : name == "$FLAG"       ? "flag "
+                         : name == "$CYCFLAG"    ? "cyclical flag "
+                         : name == "$TIMER_FLAG" ? "Timer_Flag "
+                                                 : nullptr;
+      if (what != nullptr) {
+        out.prefix = "Waiting for " + no + what;
+        index = ix->indices[0];
+        return;
+      }
+    }
+    if (const auto* b = ast::dyn_cast<ast::BinaryExpr>(e); b && !negated) {
+      const auto* ix = ast::dyn_cast<ast::IndexExpr>(b->lhs);
+      const auto* n = ix ? ast::dyn_cast<ast::NameRef>(ix->base) : nullptr;
+      const auto* lit = ast::dyn_cast<ast::IntLit>(b->rhs);
+      if (n && n->name.upper == "$TIMER" && lit && ix->indices.size() == 1 && ix->indices[0] &&
+          b->op >= ast::BinaryOp::Eq) {
+        out.prefix = "Waiting until timer ";
+        out.suffix = " " + std::string(ast::op_spelling(b->op)) + " " + std::to_string(lit->value);
+        index = ix->indices[0];
+        return;
+      }
+    }
+    out.prefix = "Waiting for condition";
+  }
+
+  /// ADV_STOP before the first access of a statement to something that stops the advance run
+  /// (once per statement; not in the statement after CONTINUE unless `always`, as for WAIT and
+  /// HALT, which stop regardless). Data-list initialisation has no advance run.
+  void advance_stop(SourceLoc loc, bool always) {
+    if (routine_ == nullptr || adv_stop_done_ || (continue_active_ && !always)) return;
+    emit(Op::ADV_STOP, 0, 0, 0, 0, loc);
+    adv_stop_done_ = true;
+  }
+
+  /// The system variable an assignment target starts with ("$ANOUT" for $ANOUT[3], a SIGNAL on
+  /// $ANOUT too), or empty.
+  std::string_view root_system_name(const ast::Expr* e) const {
+    for (;;) {
+      if (const auto* ix = ast::dyn_cast<ast::IndexExpr>(e)) {
+        e = ix->base;
+      } else if (const auto* m = ast::dyn_cast<ast::MemberExpr>(e)) {
+        e = m->base;
+      } else {
+        break;
+      }
+    }
+    const auto* n = ast::dyn_cast<ast::NameRef>(e);
+    if (n == nullptr) return {};
+    const Symbol* s = p_.symbol(n->sema_symbol);
+    if (s && s->kind == SymKind::Signal && s->signal.io == IoKind::AnOut) return "$ANOUT";
+    return n->name.upper;
+  }
+
+  /// `$OUT_C[i] = b`: the value is frozen now and set by the main run.
+  bool out_c_assign(const ast::AssignStmt* a) {
+    const auto* ix = ast::dyn_cast<ast::IndexExpr>(a->target);
+    const auto* n = ix ? ast::dyn_cast<ast::NameRef>(ix->base) : nullptr;
+    if (n == nullptr || n->name.upper != "$OUT_C" || ix->indices.size() != 1 ||
+        ix->indices[0] == nullptr) {
+      return false;
+    }
+    const Operand i = value_as(ix->indices[0], p_.types.int_type());
+    const Operand v = value_as(a->value, p_.types.bool_type());
+    emit(Op::OUT_C, i.ref, v.ref, 0, 0, a->loc);
+    return true;
+  }
+
+  /// Component offsets of a target aggregate type for MotionOp.
+  static void motion_offsets(const Type* t, std::uint8_t& kind, std::int16_t off[8]) {
+    static constexpr std::string_view kCart[8] = {"X", "Y", "Z", "A", "B", "C", "S", "T"};
+    static constexpr std::string_view kAxis[8] = {"A1", "A2", "A3", "A4", "A5", "A6", "", ""};
+    const std::string_view name = t->name;
+    const bool axis = t->geo_group == 2;
+    // motion::TargetKind: kAxis, kE6Axis, kPos, kE6Pos, kFrame
+    kind = axis ? (name == "E6AXIS" ? 1 : 0) : (name == "E6POS" ? 3 : name == "FRAME" ? 4 : 2);
+    const std::string_view* names = axis ? kAxis : kCart;
+    std::uint32_t o = 0;
+    for (const auto& c : t->components) {
+      for (int k = 0; k < 8; ++k) {
+        if (!names[k].empty() && c.name == names[k]) off[k] = static_cast<std::int16_t>(o);
+      }
+      o += cell_count(c.type);
+    }
+  }
+
+  /// PTP/LIN/CIRC and their _REL and KSS 8 spline forms: MOVE with the evaluated target.
+  /// `segment_approx` replaces the statement's own criterion inside a SPLINE block.
+  void motion_stmt(const ast::MotionStmt* m, ast::Approx segment_approx, bool in_spline) {
+    using MK = ast::MotionKind;
+    MotionOp op;
+    switch (m->motion) {
+      case MK::Ptp:
+      case MK::PtpRel:
+      case MK::Sptp:
+      case MK::SptpRel:
+        op.kind = 0;
+        break;
+      case MK::Lin:
+      case MK::LinRel:
+      case MK::Slin:
+      case MK::SlinRel:
+      case MK::Spl:
+        op.kind = 1;
+        break;
+      default:
+        op.kind = 2;
+        break;
+    }
+    op.relative = m->motion == MK::PtpRel || m->motion == MK::LinRel || m->motion == MK::CircRel ||
+                  m->motion == MK::SptpRel || m->motion == MK::SlinRel || m->motion == MK::ScircRel;
+    op.spline = !(m->motion == MK::Ptp || m->motion == MK::Lin || m->motion == MK::Circ ||
+                  m->motion == MK::PtpRel || m->motion == MK::LinRel || m->motion == MK::CircRel);
+    if (const auto* rf = ast::dyn_cast<ast::EnumLit>(m->rel_frame)) {
+      op.relative_tool = rf->name.upper == "TOOL";
+    }
+    ast::Approx ap = in_spline ? segment_approx : m->approx;
+    // motion::Approx: kNone, kPtp, kDis, kOri, kVel (C_SPL approximates like C_DIS)
+    switch (ap) {
+      case ast::Approx::None:
+        op.approx = 0;
+        break;
+      case ast::Approx::CPtp:
+        op.approx = 1;
+        break;
+      case ast::Approx::CDis:
+      case ast::Approx::CSpl:
+        op.approx = 2;
+        break;
+      case ast::Approx::COri:
+        op.approx = 3;
+        break;
+      case ast::Approx::CVel:
+        op.approx = 4;
+        break;
+    }
+    if (m->target == nullptr || m->target->kind == ast::ExprKind::Placeholder) {
+      fail(m->loc, "motion without a taught target point");
+    }
+    // KSS 8 WITH: the motion variables take the values for this motion only.
+    struct Saved {
+      Place place;
+      Ref copy;
+      std::uint32_t cells;
+    };
+    std::vector<Saved> saved;
+    for (const ast::WithAssign& w : m->with) {
+      if (w.target == nullptr || w.value == nullptr) continue;
+      const Place pl = place(w.target);
+      if (pl.indirect) fail(w.loc, "WITH on an indexed motion variable");
+      const std::uint32_t n = std::max<std::uint32_t>(1, cell_count(pl.type));
+      const Ref keep = temp(n);
+      emit(Op::COPY, keep, pl.ref, static_cast<std::int32_t>(n), 0, w.loc);
+      assign(pl, w.value, w.loc);
+      saved.push_back(Saved{pl, keep, n});
+    }
+    const Type* tt = type_of(m->target);
+    const Operand target = value(m->target);
+    motion_offsets(tt, op.target_kind, op.target_off);
+    Operand aux{0, 0};
+    if (m->aux != nullptr) {
+      if (m->aux->kind == ast::ExprKind::Placeholder) fail(m->loc, "untaught auxiliary point");
+      const Type* at = type_of(m->aux);
+      aux = value(m->aux);
+      motion_offsets(at, op.aux_kind, op.aux_off);
+      op.has_aux = true;
+    }
+    Operand ca{0, 0};
+    if (m->ca != nullptr) {
+      ca = value_as(m->ca, p_.types.real_type());
+      op.has_ca = true;
+    }
+    op.module = code_->module;
+    op.line = m->loc.line;
+    img_.motions.push_back(std::move(op));
+    emit(Op::MOVE, static_cast<std::int32_t>(img_.motions.size() - 1), target.ref, aux.ref, ca.ref,
+         m->loc);
+    for (const Saved& sv : saved) {
+      emit(Op::COPY, sv.place.ref, sv.copy, static_cast<std::int32_t>(sv.cells), 0, m->loc);
+    }
+  }
+
+  /// SPLINE ... ENDSPLINE: the segments run as LIN/CIRC (PTP_SPLINE: PTP) blocks approximated
+  /// into each other with C_DIS; the last one takes the block's criterion.
+  void spline_stmt(const ast::SplineStmt* s) {
+    std::vector<const ast::MotionStmt*> segs;
+    for (const ast::Stmt* seg : s->segments) {
+      if (seg == nullptr) continue;
+      if (const auto* m = ast::dyn_cast<ast::MotionStmt>(seg)) {
+        segs.push_back(m);
+      } else {
+        fail(seg->loc, "TRIGGER in a SPLINE block (triggers are not part of this version)");
+      }
+    }
+    for (std::size_t i = 0; i < segs.size(); ++i) {
+      const bool last = i + 1 == segs.size();
+      const ast::Approx ap =
+          last ? s->approx : (s->ptp_spline ? ast::Approx::CPtp : ast::Approx::CDis);
+      motion_stmt(segs[i], ap, true);
+      reset_temps();
+    }
+  }
+
+  /// The static cell that keys an ANIN/ANOUT channel: the signal's cell on $ANIN/$ANOUT.
+  std::optional<std::uint32_t> analog_key(const ast::Expr* signal_expr) {
+    const auto* n = ast::dyn_cast<ast::NameRef>(signal_expr);
+    const Symbol* s = n ? p_.symbol(n->sema_symbol) : nullptr;
+    if (!s || s->kind != SymKind::Signal || s->signal.first == 0) return std::nullopt;
+    const char* io = s->signal.io == IoKind::AnIn ? "$ANIN" : "$ANOUT";
+    const StaticVar& sv = system_static(io, nullptr);
+    return sv.first + s->signal.first - 1;
+  }
+
+  /// ANIN ON value = f * SIGNAL +- o; ANOUT ON SIGNAL = f * control +- o [MINIMUM] [MAXIMUM]
+  /// (manual 5.5): cyclic assignments, evaluated every tick until OFF. Both stop the advance run.
+  void analog_stmt(const ast::AnalogStmt* a) {
+    if (a->analog == ast::AnalogKind::Digin)
+      fail(a->loc, "DIGIN ON/OFF (no DIGIN plugin in the loop)");
+    advance_stop(a->loc, true);
+    const bool anout = a->analog == ast::AnalogKind::Anout;
+    const ast::Expr* signal = anout ? a->target : nullptr;
+    if (!anout) {
+      // ANIN ON: the signal is the factor's right operand (checked by the front end).
+      const ast::Expr* prod = a->value;
+      if (const auto* b = ast::dyn_cast<ast::BinaryExpr>(prod);
+          b && (b->op == ast::BinaryOp::Add || b->op == ast::BinaryOp::Sub)) {
+        prod = b->lhs;
+      }
+      if (const auto* m = ast::dyn_cast<ast::BinaryExpr>(prod)) signal = m->rhs;
+      if (!a->on) signal = a->target;
+    }
+    const auto key = analog_key(signal);
+    if (!key) fail(a->loc, "ANIN/ANOUT on something that is not an analog signal");
+    if (!a->on) {
+      emit(Op::CYC_ASSIGN, static_cast<std::int32_t>(*key), 0, 1, 0, a->loc);
+      return;
+    }
+    if (a->delay != nullptr) fail(a->loc, "ANOUT ON with DELAY");
+    img_.cyclic_assigns.push_back({-1, anout, {}});
+    const std::size_t index = img_.cyclic_assigns.size() - 1;
+    deferred_analog_.emplace_back(a, index, code_->module);
+    emit(Op::CYC_ASSIGN, static_cast<std::int32_t>(*key), static_cast<std::int32_t>(index), 0, 0,
+         a->loc);
+  }
+
+  void compile_analog(const ast::AnalogStmt* a, std::size_t index, const std::string& module) {
+    const std::size_t codes_before = img_.codes.size();
+    try {
+      img_.cyclic_assigns[index].code =
+          compile_fragment("$ANALOG_" + std::to_string(index + 1), module, false, [&] {
+            Operand v = value_as(a->value, p_.types.real_type());
+            if (a->minimum != nullptr || a->maximum != nullptr) {
+              const Ref bounds = temp(2);
+              const Operand lo = a->minimum ? value_as(a->minimum, p_.types.real_type())
+                                            : constant(float_bits(-1.0), a->loc);
+              const Operand hi = a->maximum ? value_as(a->maximum, p_.types.real_type())
+                                            : constant(float_bits(1.0), a->loc);
+              emit(Op::MOV, bounds, lo.ref, 0, 0, a->loc);
+              emit(Op::MOV, bounds + 1, hi.ref, 0, 0, a->loc);
+              const Ref t = temp(1);
+              emit(Op::CLAMP_R, t, v.ref, bounds, 0, a->loc);
+              v = Operand{t, 1};
+            }
+            const Place dst = place(a->target);
+            const Type* dt = dst.type;
+            const Operand conv =
+                dt && dt->kind == TypeKind::Int ? convert(v, p_.types.real_type(), dt, a->loc) : v;
+            store(dst, conv, a->loc);
+            if (a->analog == ast::AnalogKind::Anout) {
+              emit(Op::CLIP_R, dst.ref, dst.indirect ? 1 : 0, 0, 0, a->loc);
+            }
+            stmt_start_ = true;
+            emit(Op::RET, 0, 0, 0, 0, a->loc);
+          });
+    } catch (const CompileError& e) {
+      img_.codes.resize(codes_before);
+      code_ = nullptr;
+      img_.cyclic_assigns[index].unsupported =
+          "ANIN/ANOUT ON on runtime variables (" + e.detail + ")";
     }
   }
 
@@ -696,11 +1234,18 @@ class Compiler {
         (s->signal.io != IoKind::In && s->signal.io != IoKind::Out)) {
       return std::nullopt;
     }
+    advance_stop(e->loc, false);
     const StaticVar& sv = system_static(s->signal.io == IoKind::In ? "$IN" : "$OUT", nullptr);
     return SignalGroup{static_ref(sv.first + s->signal.first - 1), s->signal.width()};
   }
 
   Place symbol_place(const Symbol* s, SourceLoc loc) {
+    // Manual Table 6: I/O and main-run system variables, signals and imported variables stop
+    // the advance run when a robot program accesses them.
+    if ((s->kind == SymKind::SystemVar && s->advance_stop) || s->kind == SymKind::Signal ||
+        s->kind == SymKind::Import) {
+      advance_stop(loc, false);
+    }
     if (s->kind == SymKind::Import && s->import_target) s = s->import_target;
     if (auto it = local_.find(s->id); it != local_.end()) {
       if (it->second.by_ref) return Place{true, static_cast<Ref>(it->second.cell), s->type};
@@ -1306,6 +1851,14 @@ class Compiler {
   std::uint32_t temp_base_ = 0, next_temp_ = 0, max_cells_ = 0;
   std::uint32_t barrier_ = 0;  // instructions before this index are not fused with later ones
   bool stmt_start_ = false;
+  // advance-run stops: one per statement, none in the statement after CONTINUE
+  bool continue_next_ = false;
+  bool continue_active_ = false;
+  bool adv_stop_done_ = false;
+  std::vector<DeferredInterrupt> deferred_interrupts_;
+  std::vector<std::tuple<const ast::Expr*, std::size_t, std::string>> deferred_cyc_;
+  std::vector<std::tuple<const ast::TriggerStmt*, std::size_t, std::string>> deferred_triggers_;
+  std::vector<std::tuple<const ast::AnalogStmt*, std::size_t, std::string>> deferred_analog_;
 };
 
 }  // namespace

@@ -33,6 +33,62 @@ struct StaticVar {
   bool constant = false;
 };
 
+/// A motion statement as compiled: what MOVE hands to the controller with the operand cells.
+/// Component offsets index the target (or auxiliary point) cells; -1 where the type has none.
+struct MotionOp {
+  std::uint8_t kind = 0;         ///< motion::MotionKind (PTP, LIN, CIRC)
+  bool relative = false;         ///< _REL
+  bool relative_tool = false;    ///< _REL ... #TOOL (KSS 8): relative in the tool frame
+  bool spline = false;           ///< written as a KSS 8 spline motion (SPTP, SLIN, SCIRC, SPL)
+  std::uint8_t approx = 0;       ///< motion::Approx
+  std::uint8_t target_kind = 0;  ///< motion::TargetKind
+  std::uint8_t aux_kind = 0;
+  bool has_aux = false;
+  bool has_ca = false;
+  /// X, Y, Z, A, B, C, S, T (Cartesian) or A1 .. A6 (axis) offsets.
+  std::int16_t target_off[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
+  std::int16_t aux_off[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
+  std::string module;  ///< module of the statement
+  std::uint32_t line = 0;
+};
+
+/// The message-window text of a WAIT FOR (manual 4.3.1): prefix, the index value (if any), suffix:
+/// "Waiting for input " 5 "", "Waiting until timer " 7 " >= 300", "Waiting for not OUT_NAME".
+struct WaitText {
+  std::string prefix;
+  std::string suffix;
+  bool has_index = false;
+};
+
+/// An INTERRUPT DECL: its condition and its action compiled as parameterless codes that read
+/// statics only (conditions or arguments on runtime variables of the declaring routine are not
+/// compiled: cond_code is then -1 and `unsupported` says why).
+struct InterruptDecl {
+  std::int32_t cond_code = -1;    ///< function returning BOOL
+  std::int32_t action_code = -1;  ///< the DO statement (the interrupt routine's call)
+  bool global = false;
+  std::string module;
+  std::uint32_t line = 0;
+  std::string unsupported;
+};
+
+/// A signal declaration, for GET_SIG_INF: SIGNAL NAME $IN[first] TO $IN[first+width-1].
+struct SignalInfo {
+  std::string name;  ///< upper case
+  bool output = false;
+  bool system = false;  ///< a controller signal ($MOVE_ENABLE ...)
+  std::uint32_t first = 0;
+  std::uint32_t width = 1;
+};
+
+/// A TRIGGER statement's action, compiled as a code of its own (statics only).
+struct TriggerDecl {
+  std::int32_t code = -1;
+  bool call = false;       ///< a subprogram call (runs like an interrupt routine)
+  std::int32_t prio = -1;  ///< PRIO=, -1 automatic
+  std::string unsupported;
+};
+
 struct Image {
   std::vector<Code> codes;
   /// krl::RoutineInfo id -> index into codes (-1: not compiled, e.g. builtins, prototypes)
@@ -46,6 +102,30 @@ struct Image {
   /// String literals and other constant cell runs, copied into the statics at load.
   std::vector<std::uint32_t> const_cells;  ///< (cell, value) pairs flattened
   const krl::Program* program = nullptr;
+  /// ANIN ON / ANOUT ON: the cyclic assignment `target = expression` as a code of its own
+  /// (CYC_ASSIGN operand b), -1 with the reason.
+  struct CyclicAssign {
+    std::int32_t code = -1;
+    bool anout = false;
+    std::string unsupported;
+  };
+  std::vector<CyclicAssign> cyclic_assigns;
+  /// TRIGGER statements (TRIGGER operand a).
+  std::vector<TriggerDecl> triggers;
+  /// Declared signals (user SIGNALs on $IN/$OUT and the controller's own).
+  std::vector<SignalInfo> signals;
+  /// INTERRUPT DECL statements (INT_DECL operand a).
+  std::vector<InterruptDecl> interrupts;
+  /// $CYCFLAG[n] = expression: the expression's code (CYC_SET operand b), -1 with the reason.
+  struct CycExpr {
+    std::int32_t code = -1;
+    std::string unsupported;
+  };
+  std::vector<CycExpr> cyc_exprs;
+  /// WAIT_FOR texts (operand c - 1).
+  std::vector<WaitText> wait_texts;
+  /// MOVE operands (index a).
+  std::vector<MotionOp> motions;
   /// Reasons of UNSUPPORTED instructions (statements this version cannot execute).
   std::vector<std::string> unsupported;
 

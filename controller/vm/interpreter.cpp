@@ -1,10 +1,16 @@
 #include "vm/interpreter.h"
 
+#include <algorithm>
 #include <bit>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <vector>
 
+#include "krl/program.h"
+#include "krl/types.h"
 #include "vm/builtins.h"
 
 namespace krcell::vm {
@@ -50,6 +56,8 @@ const char* run_status_name(RunStatus s) {
       return "wait_sec";
     case RunStatus::Halted:
       return "halted";
+    case RunStatus::Motion:
+      return "motion";
     case RunStatus::Ended:
       return "ended";
     case RunStatus::Error:
@@ -59,6 +67,7 @@ const char* run_status_name(RunStatus s) {
 }
 
 std::string RuntimeError::message() const {
+  if (code == krl::Err{}) return detail;  // no error
   std::string m(krl::error_info(code).text);
   if (!detail.empty()) m += ": " + detail;
   return m;
@@ -97,7 +106,18 @@ void Interpreter::start(std::int32_t code_index) {
   frames_.clear();
   error_ = {};
   status_ = RunStatus::Ready;
+  ints_ = {};
+  cyc_.fill(-1);
+  pulses_.clear();
+  trig_pending_.clear();
+  cyclic_.clear();
+  int_running_.clear();
   push_frame(code_index, 0, 0);
+}
+
+void Interpreter::start_at(std::int32_t code_index, std::uint32_t pc) {
+  start(code_index);
+  frames_.back().pc = pc;
 }
 
 void Interpreter::resume() {
@@ -186,6 +206,257 @@ void Interpreter::fail(krl::Err code, std::string detail) {
   status_ = RunStatus::Error;
 }
 
+void Interpreter::fail_at(krl::Err code, std::string detail, const CodePos& pos,
+                          std::string module) {
+  error_ = {};
+  error_.code = code;
+  error_.detail = std::move(detail);
+  error_.pos = pos;
+  error_.module = std::move(module);
+  status_ = RunStatus::Error;
+}
+
+bool Interpreter::eval_condition(std::int32_t code, bool& out, bool has_result) {
+  const Frame& top = frames_.back();
+  const Code& tc = img_.codes[static_cast<std::size_t>(top.code)];
+  const std::uint32_t result = top.fp + tc.frame_cells;  // one cell above the innermost frame
+  const RunStatus saved = status_;
+  in_eval_ = true;
+  eval_returned_ = false;
+  stop_depth_ = frames_.size();
+  push_frame(code, result + 1, static_cast<Ref>(tc.frame_cells));
+  stack_valid_[result] = 0;
+  status_ = RunStatus::Ready;
+  run(100000);
+  in_eval_ = false;
+  if (!eval_returned_) {
+    if (status_ != RunStatus::Error) fail(krl::Err::NotExecutedYet, "interrupt condition");
+    while (frames_.size() > stop_depth_) frames_.pop_back();
+    return false;
+  }
+  status_ = saved;
+  out = has_result && stack_valid_[result] != 0 && stack_[result] != 0;
+  return true;
+}
+
+void Interpreter::tick_pulses() {
+  const system::RobotTimeNs now = clock_.now();
+  std::erase_if(pulses_, [&](const Pulse& p) {
+    if (now < p.end) return false;
+    if (std::uint32_t* c = cell_at(p.addr)) {
+      *c = p.level ? 0 : 1;
+      *valid_at(p.addr) = 1;
+    }
+    return true;
+  });
+}
+
+void Interpreter::fire_trigger(std::int32_t index) {
+  if (index < 0 || static_cast<std::size_t>(index) >= img_.triggers.size()) return;
+  const TriggerDecl& td = img_.triggers[static_cast<std::size_t>(index)];
+  if (td.code < 0 || frames_.empty() || status_ == RunStatus::Error) return;
+  if (td.call) {
+    // Like an interrupt routine; PRIO=-1 (automatic) ranks below the interrupts 1..39.
+    const std::int32_t p = td.prio > 0 && td.prio <= 128 ? td.prio : 40;
+    trig_pending_.emplace_back(static_cast<std::uint8_t>(p), index);
+    return;
+  }
+  bool unused = false;
+  eval_condition(td.code, unused, false);
+}
+
+void Interpreter::check_interrupts() {
+  if (frames_.empty() || status_ == RunStatus::Ended || status_ == RunStatus::Error) return;
+  // DESIGN.md step 2: $CYCFLAG[n] = expression, re-evaluated every tick.
+  if (cycflag_first_ == UINT32_MAX) {
+    cycflag_first_ = 0;
+    for (const StaticVar& v : img_.statics) {
+      if (v.system && v.name == "$CYCFLAG") cycflag_first_ = v.first + 1;
+    }
+  }
+  // ANIN ON / ANOUT ON (manual 5.5): every tick until OFF.
+  for (const CyclicSlot& c : cyclic_) {
+    bool unused = false;
+    if (!eval_condition(c.code, unused, false)) return;
+  }
+  for (std::size_t k = 0; k < cyc_.size(); ++k) {
+    if (cyc_[k] < 0 || cycflag_first_ == 0) continue;
+    bool c = false;
+    if (!eval_condition(cyc_[k], c)) return;
+    statics_[cycflag_first_ - 1 + k] = c ? 1 : 0;
+    statics_valid_[cycflag_first_ - 1 + k] = 1;
+  }
+  for (std::size_t p = 1; p < ints_.size(); ++p) {
+    IntSlot& slot = ints_[p];
+    if (!slot.on) continue;
+    // A declaration is valid at and below its level unless GLOBAL.
+    if (!slot.global && frames_.size() < slot.level) {
+      slot = IntSlot{};
+      continue;
+    }
+    const InterruptDecl& d = img_.interrupts[static_cast<std::size_t>(slot.decl)];
+    bool c = false;
+    if (!eval_condition(d.cond_code, c)) return;
+    if (slot.init && c && !slot.last) slot.pending = true;
+    slot.init = true;
+    slot.last = c;
+  }
+}
+
+void Interpreter::push_interrupt_frame(std::int32_t code, std::uint8_t prio) {
+  // Above the innermost frame; the interrupted state comes back when the routine returns.
+  const Frame& top = frames_.back();
+  const Code& tc = img_.codes[static_cast<std::size_t>(top.code)];
+  const RunStatus interrupted = status_;
+  const system::RobotTimeNs wait_end = wait_end_;
+  push_frame(code, top.fp + tc.frame_cells, 0);
+  Frame& f = frames_.back();
+  f.int_prio = prio;
+  f.saved_status = interrupted;
+  f.saved_wait_end = wait_end;
+  int_running_.push_back(prio);
+  status_ = RunStatus::Ready;
+}
+
+void Interpreter::dispatch_interrupt() {
+  // The highest priority (lowest number) pending, enabled and switched-on interrupt above the
+  // running interrupt routine's priority.
+  const std::size_t limit = int_running_.empty() ? ints_.size() : int_running_.back();
+  // Pending trigger subprograms first if their priority is higher than the best interrupt.
+  std::size_t best_int = limit;
+  for (std::size_t p = 1; p < limit; ++p) {
+    if (ints_[p].on && ints_[p].enabled && ints_[p].pending) {
+      best_int = p;
+      break;
+    }
+  }
+  for (std::size_t k = 0; k < trig_pending_.size(); ++k) {
+    const auto [prio, index] = trig_pending_[k];
+    if (prio >= best_int || prio >= limit || frames_.size() + 2 > kMaxDepth) continue;
+    trig_pending_.erase(trig_pending_.begin() + static_cast<std::ptrdiff_t>(k));
+    push_interrupt_frame(img_.triggers[static_cast<std::size_t>(index)].code, prio);
+    return;
+  }
+  for (std::size_t p = 1; p < limit; ++p) {
+    IntSlot& slot = ints_[p];
+    if (!(slot.on && slot.enabled && slot.pending)) continue;
+    if (frames_.size() + 2 > kMaxDepth) return;
+    slot.pending = false;
+    push_interrupt_frame(img_.interrupts[static_cast<std::size_t>(slot.decl)].action_code,
+                         static_cast<std::uint8_t>(p));
+    return;
+  }
+}
+
+Interpreter::Resolved Interpreter::resolve(std::string_view path_in) const {
+  Resolved out;
+  std::string path;
+  for (char ch : path_in) {
+    if (ch != ' ' && ch != '\t') {
+      path += static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    }
+  }
+  std::size_t i = 0;
+  while (i < path.size() && path[i] != '.' && path[i] != '[') ++i;
+  const std::string root = path.substr(0, i);
+  if (root.empty()) return out;
+  const krl::Type* type = nullptr;
+  std::int32_t addr = 0;
+  bool have = false;
+  std::string module;
+  if (!frames_.empty()) {
+    const Frame& f = frames_.back();
+    const Code& c = img_.codes[static_cast<std::size_t>(f.code)];
+    module = c.module;
+    for (std::size_t k = 0; k < c.locals.size() && !have; ++k) {
+      const CellName& n = c.locals[k];
+      if (n.name != root) continue;
+      const krl::Symbol* s = img_.program ? img_.program->symbol(n.symbol) : nullptr;
+      if (s == nullptr || s->type == nullptr) return out;
+      type = s->type;
+      addr = static_cast<std::int32_t>(f.fp + n.first);
+      // Parameters passed by reference hold the address of the caller's variable.
+      for (const Code::ParamSlot& ps : c.params) {
+        if (ps.cell == n.first && ps.by_ref) addr = static_cast<std::int32_t>(stack_[addr]);
+      }
+      have = true;
+    }
+  }
+  if (!have) {
+    const StaticVar* v = img_.find_static(root, module);
+    if (v == nullptr) v = img_.find_static(root);
+    if (v == nullptr || v->type == nullptr) return out;
+    type = v->type;
+    addr = ~static_cast<std::int32_t>(v->first);
+  }
+  auto step = [&](std::uint32_t off) {
+    addr =
+        addr >= 0 ? addr + static_cast<std::int32_t>(off) : addr - static_cast<std::int32_t>(off);
+  };
+  while (i < path.size()) {
+    if (path[i] == '.') {
+      std::size_t j = ++i;
+      while (j < path.size() && path[j] != '.' && path[j] != '[') ++j;
+      const std::string comp = path.substr(i, j - i);
+      i = j;
+      if (type->kind != krl::TypeKind::Struc) return out;
+      std::uint32_t off = 0;
+      const krl::Type* ct = nullptr;
+      for (const auto& c : type->components) {
+        if (c.name == comp) {
+          ct = c.type;
+          break;
+        }
+        off += cell_count(c.type);
+      }
+      if (ct == nullptr) return out;
+      type = ct;
+      step(off);
+    } else if (path[i] == '[') {
+      if (!type->is_array()) return out;
+      std::vector<long> idx;
+      ++i;
+      while (i < path.size() && path[i] != ']') {
+        char* e = nullptr;
+        idx.push_back(std::strtol(path.c_str() + i, &e, 10));
+        i = static_cast<std::size_t>(e - path.c_str());
+        if (i < path.size() && path[i] == ',') {
+          ++i;
+        } else if (i < path.size() && path[i] != ']') {
+          return out;
+        }
+      }
+      ++i;
+      if (idx.size() != type->ndims) return out;
+      std::uint32_t stride = cell_count(type->elem), off = 0;
+      for (int d = type->ndims - 1; d >= 0; --d) {
+        const long k = idx[static_cast<std::size_t>(d)];
+        if (k < 1 || static_cast<std::uint32_t>(k) > type->dims[d]) return out;
+        off += static_cast<std::uint32_t>(k - 1) * stride;
+        stride *= type->dims[d];
+      }
+      type = type->elem;
+      step(off);
+    } else {
+      return out;
+    }
+  }
+  out.found = true;
+  out.addr = addr;
+  out.type = type;
+  out.count = std::max<std::uint32_t>(1, cell_count(type));
+  return out;
+}
+
+std::string Interpreter::wait_message() const {
+  if (status_ != RunStatus::WaitFor || wait_text_ <= 0 ||
+      static_cast<std::size_t>(wait_text_) > img_.wait_texts.size()) {
+    return {};
+  }
+  const WaitText& t = img_.wait_texts[static_cast<std::size_t>(wait_text_ - 1)];
+  return t.prefix + (t.has_index ? std::to_string(wait_index_) : std::string()) + t.suffix;
+}
+
 std::vector<FramePos> Interpreter::call_stack() const {
   std::vector<FramePos> out;
   for (const Frame& f : frames_) {
@@ -198,6 +469,11 @@ std::vector<FramePos> Interpreter::call_stack() const {
 }
 
 RunStatus Interpreter::run(std::uint64_t budget) {
+  if (!in_eval_ && !frames_.empty() &&
+      (status_ == RunStatus::Ready || status_ == RunStatus::WaitFor ||
+       status_ == RunStatus::WaitSec || status_ == RunStatus::Motion)) {
+    dispatch_interrupt();
+  }
   switch (status_) {
     case RunStatus::Ended:
     case RunStatus::Error:
@@ -208,6 +484,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       status_ = RunStatus::Ready;
       break;
     case RunStatus::WaitFor:
+    case RunStatus::Motion:
     case RunStatus::Ready:
       status_ = RunStatus::Ready;
       break;
@@ -722,6 +999,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     const Frame done = *f;
     frames_.pop_back();
     Frame& caller = frames_.back();
+    if (done.int_prio != 0 && !int_running_.empty()) int_running_.pop_back();
     if (ip->op == Op::RET_VAL) {
       std::uint32_t* dst = stack_.data() + caller.fp + static_cast<std::uint32_t>(done.ret_dst);
       std::uint8_t* dv = stack_valid_.data() + caller.fp + static_cast<std::uint32_t>(done.ret_dst);
@@ -732,6 +1010,15 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       }
     }
     RELOAD();
+    if (in_eval_ && frames_.size() == stop_depth_) {
+      eval_returned_ = true;
+      return status_ = RunStatus::Ready;
+    }
+    if (done.int_prio != 0 && done.saved_status == RunStatus::WaitSec) {
+      // The interrupted WAIT SEC goes on waiting for its end time.
+      wait_end_ = done.saved_wait_end;
+      return status_ = RunStatus::WaitSec;
+    }
     DISPATCH();
   }
   L_NO_RETURN:
@@ -742,6 +1029,11 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       ++pc;
       NEXT();
     }
+    wait_text_ = ip->c;
+    wait_index_ =
+        ip->c > 0 && img_.wait_texts[static_cast<std::size_t>(ip->c - 1)].has_index && VALID(ip->d)
+            ? as_int(CELL(ip->d))
+            : 0;
     pc = static_cast<std::uint32_t>(ip->a);
     SYNC();
     return status_ = RunStatus::WaitFor;
@@ -758,6 +1050,190 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     ++pc;
     SYNC();
     return status_ = RunStatus::Halted;
+  L_ADV_STOP : {
+    if (hooks_ != nullptr) {
+      SYNC();
+      const RobotHooks::Result r = hooks_->advance_stop(*this);
+      if (r == RobotHooks::Result::kWait) return status_ = RunStatus::Motion;
+      if (r == RobotHooks::Result::kError) return status_;
+    }
+    ++pc;
+    NEXT();
+  }
+  L_MOVE : {
+    SYNC();
+    if (hooks_ == nullptr) FAIL(krl::Err::NotExecutedYet, "motion statement (no robot)");
+    auto span = [&](Ref r) { return r < 0 ? CellSpan{&T[~r], &TV[~r]} : CellSpan{&S[r], &SV[r]}; };
+    const MotionOp& op = img_.motions[static_cast<std::size_t>(ip->a)];
+    const RobotHooks::Result r =
+        hooks_->move(*this, op, span(ip->b), op.has_aux ? span(ip->c) : CellSpan{},
+                     op.has_ca ? span(ip->d) : CellSpan{});
+    if (r == RobotHooks::Result::kWait) return status_ = RunStatus::Motion;
+    if (r == RobotHooks::Result::kError) return status_;
+    ++pc;
+    DISPATCH();
+  }
+  L_OUT_C : {
+    CHECK2(ip->a, ip->b);
+    SYNC();
+    if (hooks_ == nullptr) FAIL(krl::Err::NotExecutedYet, "$OUT_C (no robot)");
+    const RobotHooks::Result r = hooks_->out_c(*this, as_int(CELL(ip->a)), CELL(ip->b) != 0);
+    if (r == RobotHooks::Result::kWait) return status_ = RunStatus::Motion;
+    if (r == RobotHooks::Result::kError) return status_;
+    ++pc;
+    DISPATCH();
+  }
+  L_INT_DECL : {
+    CHECK1(ip->b);
+    const std::int32_t prio = as_int(CELL(ip->b));
+    if (prio < 1 || prio > 128 || (prio > 39 && prio < 81)) {
+      FAIL(krl::Err::InterruptPriorityRt, std::to_string(prio));
+    }
+    const InterruptDecl& d = img_.interrupts[static_cast<std::size_t>(ip->a)];
+    if (d.cond_code < 0) FAIL(krl::Err::NotExecutedYet, d.unsupported);
+    IntSlot& slot = ints_[static_cast<std::size_t>(prio)];
+    if (!slot.declared) {
+      int declared = 0;
+      for (const IntSlot& x : ints_) declared += x.declared ? 1 : 0;
+      if (declared >= 32) FAIL(krl::Err::TooManyInterrupts, "32 declared");
+    }
+    slot = IntSlot{};
+    slot.declared = true;
+    slot.global = d.global;
+    slot.decl = ip->a;
+    slot.level = frames_.size();
+    ++pc;
+    NEXT();
+  }
+  L_INT_CTL : {
+    const bool all = ip->c != 0;
+    std::int32_t first = 1, last = 128;
+    if (!all) {
+      CHECK1(ip->b);
+      first = last = as_int(CELL(ip->b));
+      if (first < 1 || first > 128 || !ints_[static_cast<std::size_t>(first)].declared) {
+        FAIL(krl::Err::InterruptNotDeclared, std::to_string(first));
+      }
+    }
+    for (std::int32_t p = first; p <= last; ++p) {
+      IntSlot& slot = ints_[static_cast<std::size_t>(p)];
+      if (!slot.declared) continue;
+      switch (ip->a) {
+        case 0: {  // ON: edge-triggered from now on
+          if (!slot.on) {
+            int on = 0;
+            for (const IntSlot& x : ints_) on += x.on ? 1 : 0;
+            if (on >= 16) FAIL(krl::Err::TooManyInterrupts, "16 switched on");
+          }
+          slot.on = true;
+          slot.init = false;
+          slot.pending = false;
+          break;
+        }
+        case 1:  // OFF: occurrences are dropped
+          slot.on = false;
+          slot.pending = false;
+          break;
+        case 2:
+          slot.enabled = true;
+          break;
+        default:
+          slot.enabled = false;
+          break;
+      }
+    }
+    ++pc;
+    NEXT();
+  }
+  L_CYC_SET : {
+    CHECK1(ip->a);
+    const std::int32_t flag = as_int(CELL(ip->a));
+    const auto& ce = img_.cyc_exprs[static_cast<std::size_t>(ip->b)];
+    if (ce.code < 0) FAIL(krl::Err::NotExecutedYet, ce.unsupported);
+    if (flag >= 1 && flag <= static_cast<std::int32_t>(cyc_.size())) {
+      cyc_[static_cast<std::size_t>(flag - 1)] = ce.code;
+    }
+    ++pc;
+    NEXT();
+  }
+  L_CYC_ASSIGN : {
+    const auto key = static_cast<std::uint32_t>(ip->a);
+    std::erase_if(cyclic_, [&](const CyclicSlot& c) { return c.key == key; });
+    if (ip->c == 0) {
+      const auto& ca = img_.cyclic_assigns[static_cast<std::size_t>(ip->b)];
+      if (ca.code < 0) FAIL(krl::Err::NotExecutedYet, ca.unsupported);
+      const auto same = std::count_if(cyclic_.begin(), cyclic_.end(),
+                                      [&](const CyclicSlot& c) { return c.anout == ca.anout; });
+      if (same >= 4) FAIL(krl::Err::TooManyAnalog, ca.anout ? "ANOUT ON" : "ANIN ON");
+      cyclic_.push_back(CyclicSlot{key, ca.code, ca.anout});
+    }
+    ++pc;
+    NEXT();
+  }
+  L_CLAMP_R : {
+    CHECK1(ip->b);
+    float v = as_real(CELL(ip->b));
+    const float lo = as_real(CELL(ip->c)), hi = as_real(CELL(ip->c + 1));
+    if (v < lo) v = lo;
+    if (v > hi) v = hi;
+    SET(ip->a, real_cell(v));
+    ++pc;
+    NEXT();
+  }
+  L_CLIP_R : {
+    std::uint32_t* c = nullptr;
+    if (ip->b != 0) {
+      c = cell_at(as_int(CELL(ip->a)));
+    } else {
+      c = &CELL(ip->a);
+    }
+    if (c != nullptr) {
+      const float v = as_real(*c);
+      if (v > 1.0f) *c = real_cell(1.0f);
+      if (v < -1.0f) *c = real_cell(-1.0f);
+    }
+    ++pc;
+    NEXT();
+  }
+  L_PULSE : {
+    CHECK2(ip->b, ip->c);
+    const float secs = as_real(CELL(ip->c));
+    if (!(secs >= 0.012f) || secs > 2.0e9f) FAIL(krl::Err::PulseRange, std::to_string(secs));
+    const std::int32_t addr = as_int(CELL(ip->a));
+    const bool level = CELL(ip->b) != 0;
+    std::erase_if(pulses_, [&](const Pulse& p) { return p.addr == addr; });
+    if (pulses_.size() >= 16) FAIL(krl::Err::PulseRange, "more than 16 pulses at once");
+    std::uint32_t* c = cell_at(addr);
+    if (c != nullptr) {
+      *c = level ? 1 : 0;
+      *valid_at(addr) = 1;
+      note_write(addr);
+    }
+    pulses_.push_back(Pulse{addr, level,
+                            clock_.now() + static_cast<system::RobotTimeNs>(
+                                               std::llround(static_cast<double>(secs) * 1e9))});
+    ++pc;
+    NEXT();
+  }
+  L_TRIGGER : {
+    CHECK2(ip->b, ip->c);
+    SYNC();
+    if (hooks_ == nullptr) FAIL(krl::Err::NotExecutedYet, "TRIGGER (no robot)");
+    const TriggerDecl& td = img_.triggers[static_cast<std::size_t>(ip->a)];
+    if (td.code < 0) FAIL(krl::Err::NotExecutedYet, td.unsupported);
+    const std::int32_t dist = as_int(CELL(ip->b));
+    if (dist != 0 && dist != 1) FAIL(krl::Err::MotionValueInvalid, "DISTANCE must be 0 or 1");
+    const RobotHooks::Result r =
+        hooks_->trigger(*this, ip->a, dist, static_cast<double>(as_real(CELL(ip->c))));
+    if (r == RobotHooks::Result::kError) return status_;
+    ++pc;
+    NEXT();
+  }
+  L_CONFIRM:
+    CHECK1(ip->a);
+    if (window_ != nullptr) window_->confirm(as_int(CELL(ip->a)));
+    ++pc;
+    NEXT();
   L_UNSUPPORTED : {
     const auto k = static_cast<std::size_t>(ip->a);
     FAIL(krl::Err::NotExecutedYet, k < img_.unsupported.size() ? img_.unsupported[k] : "");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cctype>
+#include <climits>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -70,6 +71,24 @@ std::optional<InputEvent> parse_input_event(const std::string& text, std::string
   return ev;
 }
 
+const char* program_state_name(ProgramState s) {
+  switch (s) {
+    case ProgramState::None:
+      return "none";
+    case ProgramState::Selected:
+      return "selected";
+    case ProgramState::Running:
+      return "running";
+    case ProgramState::Stopped:
+      return "stopped";
+    case ProgramState::Ended:
+      return "ended";
+    case ProgramState::Error:
+      return "error";
+  }
+  return "?";
+}
+
 const char* run_end_name(RunEnd e) {
   switch (e) {
     case RunEnd::Ended:
@@ -133,58 +152,306 @@ std::unique_ptr<ProgramRun> ProgramRun::load(const std::string& main,
   return run;
 }
 
-RunEnd ProgramRun::run(const RunOptions& options) {
+bool ProgramRun::begin(const RunOptions& options) {
+  options_ = options;
   vclock_ = std::make_unique<system::VirtualClock>();
   rclock_ = std::make_unique<system::RealClock>();
   clock_ = options.fast ? static_cast<system::Clock*>(vclock_.get()) : rclock_.get();
   vm_ = std::make_unique<Interpreter>(*image_, *clock_);
   persistence_.reset();
-  const StaticVar* in_var = image_->find_static("$IN");
-  const StaticVar* anin_var = image_->find_static("$ANIN");
-  if (!vm_->load_statics()) return RunEnd::Error;
+  in_var_ = image_->find_static("$IN");
+  anin_var_ = image_->find_static("$ANIN");
+  state_ = ProgramState::Error;
+  if (!vm_->load_statics()) return false;
   set_system_defaults(options);
+  motion::RobotModel model;
+  if (options.robot) {
+    model = *options.robot;
+  } else {
+    try {
+      model = motion::find_robot_model(default_robots_dir(), motion::kDefaultRobotModel);
+    } catch (const motion::RobotModelError& e) {
+      messages_.push_back(std::string("robot model: ") + e.what());
+      vm_->fail_at(krl::Err::NotExecutedYet, std::string("no robot model: ") + e.what(), {},
+                   main_module_);
+      return false;
+    }
+  }
+  motion_ = std::make_unique<MotionLink>(*image_, *vm_, model,
+                                         static_cast<double>(options.ipo_cycle) / 1e9);
+  motion_->set_defaults(options.start_axes);
+  motion_->on_note = [this](krl::Err code, const std::string& module, std::uint32_t line,
+                            const std::string& text) {
+    messages_.push_back(module + ":" + std::to_string(line) + ": note " +
+                        std::to_string(static_cast<int>(code)) + ": " + text);
+    window_.add(system::MessageKind::Notify, static_cast<std::int32_t>(code), module, clock_->now(),
+                text + " (line " + std::to_string(line) + ")");
+  };
+  vm_->set_hooks(motion_.get());
+  vm_->set_message_window(&window_);
   if (options.persist) persistence_ = Persistence::build(*image_, messages_);
+  script_ = options.inputs;
+  std::stable_sort(script_.begin(), script_.end(),
+                   [](const InputEvent& a, const InputEvent& b) { return a.t < b.t; });
+  next_input_ = 0;
+  vm_->start(main_code_);
+  last_flush_ = last_tick_ = clock_->now();
+  ticker_ = std::make_unique<system::Ticker>(*clock_, options.ipo_cycle);
+  state_ = ProgramState::Selected;
+  return true;
+}
+
+bool ProgramRun::set_override(double percent) {
+  const StaticVar* v = image_->find_static("$OV_PRO");
+  if (!vm_ || v == nullptr || !(percent >= 0 && percent <= 100)) return false;
+  vm_->statics()[v->first] = static_cast<std::uint32_t>(std::lround(percent));
+  vm_->statics_valid()[v->first] = 1;
+  return true;
+}
+
+double ProgramRun::override_percent() const {
+  const StaticVar* v = image_->find_static("$OV_PRO");
+  if (!vm_ || v == nullptr || !vm_->statics_valid()[v->first]) return 100;
+  return static_cast<double>(static_cast<std::int32_t>(vm_->statics()[v->first]));
+}
+
+std::string ProgramRun::mode_op() const {
+  return options_.mode_op;
+}
+
+void ProgramRun::inject_input(const InputEvent& ev) {
+  const StaticVar* var = ev.analog ? anin_var_ : in_var_;
+  if (!vm_ || var == nullptr || ev.index < 1 || ev.index > var->count) return;
+  vm_->statics()[var->first + ev.index - 1] =
+      ev.analog ? std::bit_cast<std::uint32_t>(ev.value) : (ev.value != 0.0f ? 1u : 0u);
+  vm_->statics_valid()[var->first + ev.index - 1] = 1;
+}
+
+bool ProgramRun::write_variable(const std::string& path, const std::string& value,
+                                std::string& error) {
+  if (!vm_) {
+    error = "no program";
+    return false;
+  }
+  const Interpreter::Resolved r = vm_->resolve(path);
+  if (!r.found || r.type == nullptr) {
+    error = "unknown variable " + path;
+    return false;
+  }
+  std::uint32_t bits = 0;
+  const std::string v = krl::to_upper_ascii(value);
+  char* end = nullptr;
+  switch (r.type->kind) {
+    case krl::TypeKind::Int: {
+      const long x = std::strtol(v.c_str(), &end, 10);
+      if (v.empty() || *end != '\0' || x < INT32_MIN || x > INT32_MAX) {
+        error = "not an INT: " + value;
+        return false;
+      }
+      bits = static_cast<std::uint32_t>(static_cast<std::int32_t>(x));
+      break;
+    }
+    case krl::TypeKind::Real: {
+      const float x = std::strtof(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !std::isfinite(x)) {
+        error = "not a REAL: " + value;
+        return false;
+      }
+      bits = std::bit_cast<std::uint32_t>(x);
+      break;
+    }
+    case krl::TypeKind::Bool:
+      if (v != "TRUE" && v != "FALSE") {
+        error = "not a BOOL: " + value;
+        return false;
+      }
+      bits = v == "TRUE" ? 1 : 0;
+      break;
+    case krl::TypeKind::Enum: {
+      const std::string name = !v.empty() && v[0] == '#' ? v.substr(1) : v;
+      bool found = false;
+      for (std::size_t i = 0; i < r.type->values.size(); ++i) {
+        if (std::string(r.type->values[i]) == name) {
+          bits = static_cast<std::uint32_t>(i + 1);
+          found = true;
+        }
+      }
+      if (!found) {
+        error = "not a value of the ENUM: " + value;
+        return false;
+      }
+      break;
+    }
+    default:
+      error = "only INT, REAL, BOOL and ENUM variables can be written";
+      return false;
+  }
+  if (const StaticVar* in = in_var_; in && r.addr < 0 &&
+                                     static_cast<std::uint32_t>(~r.addr) >= in->first &&
+                                     static_cast<std::uint32_t>(~r.addr) < in->first + in->count) {
+    error = "inputs cannot be written";
+    return false;
+  }
+  *vm_->cell_at(r.addr) = bits;
+  *vm_->valid_at(r.addr) = 1;
+  vm_->note_write(r.addr);
+  return true;
+}
+
+void ProgramRun::wait_next() {
+  if (ticker_) ticker_->wait_next();
+}
+
+bool ProgramRun::start() {
+  if (state_ != ProgramState::Selected && state_ != ProgramState::Stopped) return false;
+  if (vm_->status() == RunStatus::Halted) vm_->resume();
+  motion_->main_run().start();
+  state_ = ProgramState::Running;
+  return true;
+}
+
+bool ProgramRun::stop() {
+  if (state_ != ProgramState::Running) return false;
+  motion_->main_run().stop();
+  state_ = ProgramState::Stopped;
+  return true;
+}
+
+bool ProgramRun::reset() {
+  if (state_ == ProgramState::None || !vm_) return false;
+  motion_->main_run().reset();
+  vm_->start(main_code_);
+  persist_flush();
+  state_ = ProgramState::Selected;
+  return true;
+}
+
+bool ProgramRun::cancel() {
+  if (state_ == ProgramState::None || !vm_) return false;
+  motion_->main_run().reset();
+  persist_flush();
+  state_ = ProgramState::None;
+  return true;
+}
+
+bool ProgramRun::select_line(std::uint32_t line) {
+  if (state_ == ProgramState::None || state_ == ProgramState::Running || !vm_) return false;
+  const Code& main = image_->codes[static_cast<std::size_t>(main_code_)];
+  for (std::uint32_t pc = 0; pc < main.instrs.size(); ++pc) {
+    if ((main.instrs[pc].flags & kStmtStart) != 0 && main.pos[pc].line >= line) {
+      motion_->main_run().reset();
+      vm_->start_at(main_code_, pc);
+      state_ = ProgramState::Selected;
+      return true;
+    }
+  }
+  return false;
+}
+
+void ProgramRun::tick() {
+  const system::RobotTimeNs now = clock_->now();
   auto& cells = vm_->statics();
   auto& valid = vm_->statics_valid();
-  std::vector<InputEvent> script = options.inputs;
-  std::stable_sort(script.begin(), script.end(),
-                   [](const InputEvent& a, const InputEvent& b) { return a.t < b.t; });
-  vm_->start(main_code_);
-  std::size_t next_input = 0;
-  system::Ticker ticker(*clock_, options.ipo_cycle);
-  system::RobotTimeNs last_flush = clock_->now();
-  system::RobotTimeNs last_tick = clock_->now();
-  auto finish = [&](RunEnd e) {
+  // 1. inputs: the plugins', then the scripted ones
+  if (options_.io) options_.io->inputs(*this);
+  while (next_input_ < script_.size() && script_[next_input_].t <= now) {
+    const InputEvent& ev = script_[next_input_++];
+    const StaticVar* var = ev.analog ? anin_var_ : in_var_;
+    cells[var->first + ev.index - 1] =
+        ev.analog ? std::bit_cast<std::uint32_t>(ev.value) : (ev.value != 0.0f ? 1u : 0u);
+    valid[var->first + ev.index - 1] = 1;
+  }
+  // 2. cyclic evaluations ($TIMER; $CYCFLAG with the interrupt conditions)
+  tick_system(now - last_tick_);
+  last_tick_ = now;
+  const bool running = state_ == ProgramState::Running;
+  // 3. interrupt conditions
+  if (running) vm_->check_interrupts();
+  // 4. the main run, PULSE timing
+  motion_->tick();
+  vm_->tick_pulses();
+  if (auto fault = motion_->take_fault()) {
+    CodePos pos{0, fault->line, 1};
+    for (const Code& c : image_->codes) {
+      if (c.module == fault->module && !c.pos.empty()) {
+        pos.file = c.pos[0].file;
+        break;
+      }
+    }
+    vm_->fail_at(fault->code, fault->detail, pos, fault->module);
+  }
+  // 5. the interpreter; at END the program has ended when the robot has
+  RunStatus rs = vm_->status();
+  if (running && rs != RunStatus::Error && rs != RunStatus::Ended) {
+    rs = vm_->run(options_.budget_per_tick);
+  }
+  update_wait_message();
+  if (rs == RunStatus::Error && state_ != ProgramState::Error) {
+    const RuntimeError& e = vm_->error();
+    window_.add(system::MessageKind::Ack, static_cast<std::int32_t>(e.code), e.module,
+                clock_->now(), e.message());
+    motion_->main_run().stop();
+    state_ = ProgramState::Error;
     persist_flush();
-    return e;
-  };
-  for (;;) {
-    const system::RobotTimeNs now = clock_->now();
-    // 1. inputs
-    while (next_input < script.size() && script[next_input].t <= now) {
-      const InputEvent& ev = script[next_input++];
-      const StaticVar* var = ev.analog ? anin_var : in_var;
-      cells[var->first + ev.index - 1] =
-          ev.analog ? std::bit_cast<std::uint32_t>(ev.value) : (ev.value != 0.0f ? 1u : 0u);
-      valid[var->first + ev.index - 1] = 1;
-    }
-    // 2. cyclic evaluations ($TIMER)
-    tick_system(now - last_tick);
-    last_tick = now;
-    // 5. the interpreter
-    const RunStatus rs = vm_->run(options.budget_per_tick);
-    if (rs == RunStatus::Ended) return finish(RunEnd::Ended);
-    if (rs == RunStatus::Error) return finish(RunEnd::Error);
-    if (rs == RunStatus::Halted) return finish(RunEnd::Stopped);
-    if (options.shutdown && options.shutdown->load(std::memory_order_relaxed)) {
-      return finish(RunEnd::Stopped);
-    }
-    if (options.max_time >= 0 && now >= options.max_time) return finish(RunEnd::Timeout);
-    if (persistence_ && now - last_flush >= options.flush_interval) {
+  }
+  if (rs == RunStatus::Ended && state_ == ProgramState::Running) {
+    motion_->program_end();
+    if (motion_->idle()) {
+      state_ = ProgramState::Ended;
       persist_flush();
-      last_flush = now;
     }
-    ticker.wait_next();
+  }
+  if (rs == RunStatus::Halted && state_ == ProgramState::Running) {
+    // HALT: the program stops; the last motion is completed (manual 4.4).
+    state_ = ProgramState::Stopped;
+  }
+  // 6. outputs to the plugins; 7. observers
+  if (options_.io) options_.io->outputs(*this);
+  if (options_.observer) options_.observer->tick(*this);
+  if (persistence_ && now - last_flush_ >= options_.flush_interval) {
+    persist_flush();
+    last_flush_ = now;
+  }
+}
+
+RunEnd ProgramRun::run(const RunOptions& options) {
+  if (!begin(options)) return RunEnd::Error;
+  start();
+  for (;;) {
+    tick();
+    switch (state_) {
+      case ProgramState::Ended:
+        return RunEnd::Ended;
+      case ProgramState::Error:
+        return RunEnd::Error;
+      case ProgramState::Stopped:
+        persist_flush();
+        return RunEnd::Stopped;
+      default:
+        break;
+    }
+    if (options.shutdown && options.shutdown->load(std::memory_order_relaxed)) {
+      motion_->main_run().stop();
+      persist_flush();
+      return RunEnd::Stopped;
+    }
+    if (options.max_time >= 0 && clock_->now() >= options.max_time) {
+      persist_flush();
+      return RunEnd::Timeout;
+    }
+    wait_next();
+  }
+}
+
+void ProgramRun::update_wait_message() {
+  std::string text = vm_->wait_message();
+  if (text == wait_text_) return;
+  if (wait_handle_ != 0) window_.remove(wait_handle_);
+  wait_handle_ = 0;
+  wait_text_ = std::move(text);
+  if (!wait_text_.empty()) {
+    wait_handle_ =
+        window_.add(system::MessageKind::State, 0, main_module_, clock_->now(), wait_text_);
   }
 }
 
@@ -196,6 +463,29 @@ void ProgramRun::persist_flush() {
 
 std::size_t ProgramRun::persisted_files() const {
   return persistence_ ? persistence_->file_count() : 0;
+}
+
+std::string default_robots_dir() {
+  if (const char* env = std::getenv("KRCELL_ROBOTS_DIR"); env && *env) return env;
+  return KRCELL_DEFAULT_ROBOTS_DIR;
+}
+
+ProgramPointer ProgramRun::advance_pointer() const {
+  if (!vm_ || vm_->depth() == 0) return {};
+  const std::vector<FramePos> st = vm_->call_stack();
+  return ProgramPointer{st.back().module, st.back().pos.line};
+}
+
+ProgramPointer ProgramRun::main_pointer() const {
+  if (motion_) {
+    if (const auto& m = motion_->state().main_run) {
+      last_main_ = ProgramPointer{m->module, static_cast<std::uint32_t>(m->line)};
+      return last_main_;
+    }
+    // Between two blocks of the queue the pointer stays on the block just finished.
+    if (!motion_->idle() && last_main_.line != 0) return last_main_;
+  }
+  return advance_pointer();
 }
 
 double ProgramRun::robot_time_s() const {
@@ -239,6 +529,18 @@ void ProgramRun::write_dump(system::JsonWriter& w, RunEnd end) const {
   w.end_array();
   w.key("messages").begin_array();
   for (const std::string& m : messages_) w.value(m);
+  w.end_array();
+  w.key("message_window").begin_array();
+  for (const system::Message& m : window_.messages()) {
+    w.begin_object();
+    w.key("handle").value(m.handle);
+    w.key("kind").value(system::message_kind_name(m.kind));
+    w.key("number").value(m.number);
+    w.key("source").value(m.source);
+    w.key("time_s").value(static_cast<double>(m.time) / 1e9);
+    w.key("text").value(m.text);
+    w.end_object();
+  }
   w.end_array();
   if (end == RunEnd::Error && vm_) {
     const RuntimeError& e = vm_->error();

@@ -11,10 +11,12 @@
 #include <vector>
 
 #include "krl/frontend.h"
+#include "motion/robot_model.h"
 #include "system/clock.h"
 #include "system/json.h"
 #include "vm/image.h"
 #include "vm/interpreter.h"
+#include "vm/motion_link.h"
 #include "vm/persistence.h"
 
 namespace krcell::vm {
@@ -32,7 +34,34 @@ struct InputEvent {
 std::optional<InputEvent> parse_input_event(const std::string& text, std::string& error);
 
 enum class RunEnd : std::uint8_t { Ended, Error, Stopped, Timeout };
-const char* run_end_name(RunEnd e);  ///< "ended", "error", "stopped", "timeout"
+
+/// Program states as on the controller (the pendant's status bar).
+enum class ProgramState : std::uint8_t { None, Selected, Running, Stopped, Ended, Error };
+const char* program_state_name(ProgramState s);  ///< "none", "selected", "running" ...
+const char* run_end_name(RunEnd e);              ///< "ended", "error", "stopped", "timeout"
+
+class ProgramRun;
+
+/// Sees the controller's state once per tick, after the interpreter ran (DESIGN.md step 7):
+/// `--trace`, `--events`, tests.
+class TickObserver {
+ public:
+  virtual ~TickObserver() = default;
+  virtual void tick(const ProgramRun& run) = 0;
+};
+
+/// The I/O plugins' side of the tick (DESIGN.md steps 1 and 6), e.g. the plugin host of a cell:
+/// copies the plugins' inputs into the $IN/$ANIN cells and the $OUT/$ANOUT cells out.
+class IoLink {
+ public:
+  virtual ~IoLink() = default;
+  virtual void inputs(ProgramRun& run) = 0;
+  virtual void outputs(ProgramRun& run) = 0;
+};
+
+/// Directory of the shipped robot models (configs/robots): $KRCELL_ROBOTS_DIR if set, else
+/// the source tree's.
+std::string default_robots_dir();
 
 struct RunOptions {
   bool fast = true;                   ///< virtual clock (false: real time)
@@ -51,6 +80,18 @@ struct RunOptions {
   const std::atomic<bool>* shutdown = nullptr;
   /// $MODE_OP at start: "T1", "T2", "AUT" or "EX".
   std::string mode_op = "T1";
+  /// The robot (default: kr6-2 from default_robots_dir()).
+  std::optional<motion::RobotModel> robot;
+  /// Axis position at start-up, degrees (the manual's {A1 0,A2 -90,A3 90,A4 0,A5 0,A6 0}).
+  motion::AxisVector start_axes{0, -90, 90, 0, 0, 0};
+  TickObserver* observer = nullptr;
+  IoLink* io = nullptr;
+};
+
+/// Main-run or advance-run pointer: module and line.
+struct ProgramPointer {
+  std::string module;
+  std::uint32_t line = 0;
 };
 
 class ProgramRun {
@@ -62,8 +103,48 @@ class ProgramRun {
                                           std::unique_ptr<krl::CheckResult>& checked,
                                           krl::DiagnosticSink& compile_diags);
 
-  /// Runs until the end, an error, a HALT (stopped) or the time limit.
+  /// Runs until the end, an error, a HALT (stopped) or the time limit: begin(), start(), and
+  /// tick() on the clock.
   RunEnd run(const RunOptions& options);
+
+  // ---- the controller driven tick by tick (krcell serve, tests) ----
+  /// Sets up the clock, the statics, the robot and the data lists; the program is Selected.
+  bool begin(const RunOptions& options);
+  /// One controller tick (DESIGN.md steps 1-7); does not wait for the clock.
+  void tick();
+  /// Waits for the next IPO cycle (the virtual clock jumps to it).
+  void wait_next();
+  /// tick() and wait_next().
+  void step() {
+    tick();
+    wait_next();
+  }
+  /// Start key: Selected or Stopped -> Running (also ends a HALT).
+  bool start();
+  /// Stop key: the robot brakes on the path, the interpreter pauses.
+  bool stop();
+  /// Program reset: back to the first line; motions and $OUT_C not yet executed are dropped,
+  /// data lists keep their values.
+  bool reset();
+  /// Deselect the program.
+  bool cancel();
+  /// Block selection: the program starts at the first statement of the main routine at or
+  /// after `line` (the robot's BCO run is the first motion from there). Not while running.
+  bool select_line(std::uint32_t line);
+  ProgramState state() const { return state_; }
+  /// $OV_PRO (0..100 %); false if the value is out of range.
+  bool set_override(double percent);
+  double override_percent() const;
+  /// $MODE_OP as "T1", "T2", "AUT", "EX".
+  std::string mode_op() const;
+  /// An input change now (the sim plugin's command, the pendant's I/O screen).
+  void inject_input(const InputEvent& ev);
+  /// Writes a variable of the main program or a data list from its KRL value text
+  /// ("5", "2.5", "TRUE", "#VAR", "'text'"): scalars only. False with the reason.
+  bool write_variable(const std::string& path, const std::string& value, std::string& error);
+  /// Writes the changed data lists now.
+  void flush() { persist_flush(); }
+  system::MessageWindow& message_window_mut() { return window_; }
 
   double robot_time_s() const;
   const RuntimeError& error() const { return vm_->error(); }
@@ -71,6 +152,18 @@ class ProgramRun {
   std::string error_place() const;
   const Image& image() const { return *image_; }
   const Interpreter& interpreter() const { return *vm_; }
+  /// For the I/O link and the cell's commands: the statics (I/O image, variables).
+  Interpreter& interpreter_mut() { return *vm_; }
+  /// The motion link (null before run()).
+  const MotionLink* motion() const { return motion_.get(); }
+  /// The message window (WAIT FOR texts, runtime errors, notes, program messages).
+  const system::MessageWindow& message_window() const { return window_; }
+  /// Robot time now, ns.
+  system::RobotTimeNs now() const { return clock_ ? clock_->now() : 0; }
+  /// Advance-run pointer: the statement the robot interpreter is at.
+  ProgramPointer advance_pointer() const;
+  /// Main-run pointer: the motion being executed, else the advance-run pointer.
+  ProgramPointer main_pointer() const;
 
   /// Persistence warnings and write errors, as "file:line:col: warning: ..." lines.
   const std::vector<std::string>& messages() const { return messages_; }
@@ -91,6 +184,20 @@ class ProgramRun {
   std::unique_ptr<system::RealClock> rclock_;
   system::Clock* clock_ = nullptr;
   std::unique_ptr<Interpreter> vm_;
+  RunOptions options_;
+  ProgramState state_ = ProgramState::None;
+  const StaticVar* in_var_ = nullptr;
+  const StaticVar* anin_var_ = nullptr;
+  std::vector<InputEvent> script_;
+  std::size_t next_input_ = 0;
+  system::RobotTimeNs last_flush_ = 0, last_tick_ = 0;
+  std::unique_ptr<MotionLink> motion_;
+  std::unique_ptr<system::Ticker> ticker_;
+  system::MessageWindow window_;
+  mutable ProgramPointer last_main_;
+  std::int32_t wait_handle_ = 0;  ///< status message of the current WAIT FOR
+  std::string wait_text_;
+  void update_wait_message();
   std::int32_t main_code_ = -1;
   std::string main_module_;
   std::unique_ptr<Persistence> persistence_;

@@ -70,6 +70,16 @@ void ProgramRun::set_system_defaults(const RunOptions& options) {
   c.enum_value(img.find_static("$CIRC_TYPE"), "PATH");
   c.enum_value(img.find_static("$IPO_MODE"), "BASE");
   c.enum_value(img.find_static("$CP_VEL_TYPE"), "CONSTANT");
+  // Controller signals of a healthy cell: no stop message, drives ready, the mode's flag.
+  c.fill(img.find_static("$STOPMESS"), 0);
+  c.fill(img.find_static("$ALARM_STOP"), 1);  // TRUE: no emergency stop
+  c.fill(img.find_static("$PERI_RDY"), 1);
+  c.fill(img.find_static("$PRO_ACT"), 1);
+  c.fill(img.find_static("$ON_PATH"), 1);
+  c.fill(img.find_static("$T1"), options.mode_op == "T1" ? 1 : 0);
+  c.fill(img.find_static("$T2"), options.mode_op == "T2" ? 1 : 0);
+  c.fill(img.find_static("$AUT"), options.mode_op == "AUT" ? 1 : 0);
+  c.fill(img.find_static("$EXT"), options.mode_op == "EX" ? 1 : 0);
 }
 
 void ProgramRun::tick_system(system::RobotTimeNs dt) {

@@ -1,6 +1,6 @@
 # VM tests: data-list persistence (byte-exact .DAT edits, values across restarts) and the fault
 # test (krcell run killed with SIGKILL at random moments never leaves a broken .DAT).
-add_executable(vm_tests persistence_test.cpp)
+add_executable(vm_tests persistence_test.cpp controller_test.cpp)
 target_link_libraries(vm_tests PRIVATE krcell_vm GTest::gtest_main krcell_warnings)
 gtest_discover_tests(vm_tests TEST_PREFIX "vm/" DISCOVERY_MODE PRE_TEST)
 

@@ -1,0 +1,108 @@
+// The link between the robot interpreter (advance run) and the motion main run.
+//
+// MOVE hands a motion statement to MotionLink::move(): it reads the target cells and the
+// motion system variables from the statics as they are at that moment (the advance run's
+// values), builds a motion::MotionRequest and plans it, or waits while the advance window
+// ($ADVANCE blocks) is full. ADV_STOP waits until the main run has executed everything. Once
+// per IPO cycle tick() advances the main run and writes its state back into the statics
+// ($AXIS_ACT, $POS_ACT, $VEL_ACT, $TOOL_C, $BASE_C, $POS_BACK/$POS_FOR ...) and sets the $OUT_C
+// outputs that fall due.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "motion/main_run.h"
+#include "vm/image.h"
+#include "vm/interpreter.h"
+
+namespace krcell::vm {
+
+/// A motion error of the main run or the planner, with the statement that caused it.
+struct MotionFault {
+  krl::Err code{};
+  std::string detail;
+  std::string module;
+  std::uint32_t line = 0;
+};
+
+class MotionLink final : public RobotHooks {
+ public:
+  MotionLink(const Image& image, Interpreter& vm, const motion::RobotModel& model,
+             double ipo_cycle_s);
+
+  /// Boot values of the motion variables ($TOOL, $BASE, $ROBROOT ... ) and the robot's axes.
+  void set_defaults(const motion::AxisVector& start_axes);
+
+  Result move(Interpreter& vm, const MotionOp& op, CellSpan target, CellSpan aux,
+              CellSpan ca) override;
+  Result advance_stop(Interpreter& vm) override;
+  Result out_c(Interpreter& vm, std::int32_t index, bool value) override;
+  Result trigger(Interpreter& vm, std::int32_t index, std::int32_t distance,
+                 double delay_ms) override;
+
+  /// DESIGN.md step 4: one main-run cycle ($OV_PRO from the statics, T1 speed limit), state
+  /// written into the statics, due $OUT_C outputs set (reported to `on_output`).
+  void tick();
+  /// The program ended or waits for good: the last block gets no successor.
+  void program_end() { main_.no_successor(); }
+  bool idle() const { return main_.idle(); }
+
+  motion::MainRun& main_run() { return main_; }
+  const motion::MainRun& main_run() const { return main_; }
+  const motion::MotionState& state() const { return main_.state(); }
+  /// Events of the last tick.
+  const std::vector<motion::MotionEvent>& events() const { return main_.events(); }
+  /// A motion error of the last tick (the main run stopped), cleared by the call.
+  std::optional<MotionFault> take_fault();
+  /// Called for every output the main run sets ($OUT_C): index, value.
+  std::function<void(std::int32_t, bool)> on_output;
+  /// Called when a trigger fires (module and line of the motion it belongs to).
+  std::function<void(const std::string&, std::uint32_t)> on_trigger;
+  /// Called for notes such as "Approximation not possible" (number, module, line, text).
+  std::function<void(krl::Err, const std::string&, std::uint32_t, const std::string&)> on_note;
+
+ private:
+  struct Var {
+    std::uint32_t first = 0;
+    const krl::Type* type = nullptr;
+    bool ok = false;
+  };
+  Var var(std::string_view name) const;
+  /// Cell of component `comp` of a structure variable (or of element `index` 1.. of an array).
+  std::optional<std::uint32_t> cell(const Var& v, std::string_view comp,
+                                    std::uint32_t index = 0) const;
+  bool read_real(const Var& v, std::string_view comp, std::uint32_t index, double& out) const;
+  motion::Frame read_frame(const Var& v) const;
+  void write_frame(const Var& v, const motion::Frame& f);
+  void write_axes(const Var& v, const motion::AxisVector& a);
+  void write_pos(const Var& v, const motion::Frame& f, int s, int t);
+  std::string enum_name(const Var& v) const;
+  void read_params(motion::MotionParams& p) const;
+  void set_output(std::int32_t index, bool value);
+
+  void write_real(std::string_view name, std::string_view comp, std::uint32_t index, double v);
+  void write_int(std::string_view name, std::int32_t v);
+
+  const Image& img_;
+  Interpreter& vm_;
+  motion::RobotModel model_;  // before main_, which plans with it
+  motion::MainRun main_;
+  Var vel_axis_, acc_axis_, vel_, acc_, apo_, ori_type_, circ_type_, ipo_mode_, tool_, base_,
+      robroot_, singul_, advance_, ov_pro_, mode_op_, pos_act_, axis_act_, vel_act_, tool_c_,
+      base_c_, pos_back_, pos_for_, axis_back_, axis_for_, world_, nullframe_, out_, techin_;
+  std::uint32_t out_count_ = 0;
+  /// $OUT_C assignments by tag (the index of the entry): output and frozen value.
+  std::vector<std::pair<std::int32_t, bool>> out_c_;
+  std::uint32_t out_c_on_last_ = 0;  ///< $OUT_C attached to the last planned block
+  std::optional<MotionFault> fault_;
+  /// TRIGGERs waiting for the next planned motion.
+  std::vector<motion::BlockAction> triggers_;
+  static constexpr std::uint32_t kTriggerTag = 0x80000000u;
+  bool tick_state_only_ = false;  ///< set_defaults(): state into the statics, no main-run cycle
+};
+
+}  // namespace krcell::vm

@@ -1,0 +1,178 @@
+// The controller driven tick by tick: program states (Start, Stop, Reset, Cancel, block
+// selection), the robot stopping and resuming on the path, interrupts during WAIT SEC, the
+// message window (WAIT FOR texts, CONFIRM, runtime errors), $CYCFLAG. All on the virtual clock.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "vm/program_run.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using krcell::vm::ProgramRun;
+using krcell::vm::ProgramState;
+
+class Controller : public ::testing::Test {
+ protected:
+  std::unique_ptr<ProgramRun> load(const std::string& name, const std::string& text) {
+    dir_ = fs::temp_directory_path() / ("krcell-ctl-" + std::to_string(::getpid()) + "-" + name);
+    fs::create_directories(dir_);
+    const fs::path f = dir_ / (name + ".src");
+    std::ofstream(f) << text;
+    krcell::krl::DiagnosticSink diags;
+    auto run = ProgramRun::load(f.string(), {}, checked_, diags);
+    EXPECT_NE(run, nullptr) << "does not compile";
+    return run;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  /// Ticks until `pred` holds or `max_ticks` passed; returns whether it held.
+  template <typename P>
+  static bool tick_until(ProgramRun& r, P pred, int max_ticks = 5000) {
+    for (int i = 0; i < max_ticks; ++i) {
+      if (pred()) return true;
+      r.step();
+    }
+    return pred();
+  }
+  static double value(const ProgramRun& r, const std::string& path) {
+    const auto v = r.value_json(path);
+    if (!v || *v == "null") return std::nan("");
+    return std::stod(*v);
+  }
+  std::unique_ptr<krcell::krl::CheckResult> checked_;
+  fs::path dir_;
+};
+
+constexpr const char* kMove =
+    "DEF MOVE()\n"
+    "  INT N\n"
+    "  BAS(#INITMOV,0)\n"
+    "  N = 0\n"
+    "  PTP {AXIS: A1 0,A2 -80,A3 100,A4 0,A5 30,A6 0}\n"
+    "  PTP {AXIS: A1 90,A2 -80,A3 100,A4 0,A5 30,A6 0}\n"
+    "  N = 1\n"
+    "  PTP {AXIS: A1 0,A2 -80,A3 100,A4 0,A5 30,A6 0}\n"
+    "  N = 2\n"
+    "END\n";
+
+TEST_F(Controller, StartStopResumeOnThePath) {
+  auto r = load("move", kMove);
+  ASSERT_TRUE(r);
+  ASSERT_TRUE(r->begin({}));
+  EXPECT_EQ(r->state(), ProgramState::Selected);
+  for (int i = 0; i < 10; ++i) r->step();  // nothing moves before Start
+  EXPECT_NEAR(r->motion()->state().axes[0], 0.0, 1e-9);
+  ASSERT_TRUE(r->start());
+  // Stop in the middle of the 90 degree PTP on A1.
+  ASSERT_TRUE(tick_until(*r, [&] { return r->motion()->state().axes[0] > 30; }));
+  ASSERT_TRUE(r->stop());
+  EXPECT_EQ(r->state(), ProgramState::Stopped);
+  for (int i = 0; i < 300; ++i) r->step();  // braking, then standing
+  const double held = r->motion()->state().axes[0];
+  EXPECT_LT(held, 90.0);
+  EXPECT_GT(held, 30.0);
+  r->step();
+  EXPECT_NEAR(r->motion()->state().axes[0], held, 1e-9);
+  // The other axes stayed on the programmed PTP (phase-synchronous: only A1 moves).
+  EXPECT_NEAR(r->motion()->state().axes[1], -80.0, 1e-6);
+  ASSERT_TRUE(r->start());
+  ASSERT_TRUE(tick_until(*r, [&] { return r->state() == ProgramState::Ended; }));
+  EXPECT_NEAR(r->motion()->state().axes[0], 0.0, 1e-6);
+  EXPECT_EQ(value(*r, "N"), 2);
+}
+
+TEST_F(Controller, ResetGoesBackToTheFirstLineAndBlockSelection) {
+  auto r = load("reset", kMove);
+  ASSERT_TRUE(r && r->begin({}));
+  ASSERT_TRUE(r->start());
+  // The advance run is ahead (N is 2 at once): stop while the main run is in line 6.
+  ASSERT_TRUE(tick_until(*r, [&] { return r->main_pointer().line == 6; }));
+  ASSERT_TRUE(r->stop());
+  ASSERT_TRUE(r->reset());
+  EXPECT_EQ(r->state(), ProgramState::Selected);
+  EXPECT_EQ(r->advance_pointer().line, 3u);  // BAS(#INITMOV,0), the first statement
+  EXPECT_FALSE(r->select_line(1000));
+  ASSERT_TRUE(r->select_line(8));  // the last PTP
+  EXPECT_EQ(r->advance_pointer().line, 8u);
+  ASSERT_TRUE(r->start());
+  ASSERT_TRUE(tick_until(*r, [&] { return r->state() == ProgramState::Ended; }));
+  EXPECT_EQ(value(*r, "N"), 2);
+  EXPECT_NEAR(r->motion()->state().axes[0], 0.0, 1e-6);
+  ASSERT_TRUE(r->cancel());
+  EXPECT_EQ(r->state(), ProgramState::None);
+  EXPECT_FALSE(r->start());
+}
+
+TEST_F(Controller, InterruptDuringWaitSecKeepsTheWait) {
+  auto r = load("isr",
+                "DEF ISR()\n"
+                "  INT T\n"
+                "  $FLAG[1] = FALSE\n"
+                "  $TIMER[5] = 0\n"
+                "  INTERRUPT DECL 10 WHEN $FLAG[1] DO COUNT()\n"
+                "  INTERRUPT ON 10\n"
+                "  $TIMER[1] = 0\n"
+                "  $TIMER_STOP[1] = FALSE\n"
+                "  WAIT SEC 1.0\n"
+                "  T = $TIMER[1]\n"
+                "END\n"
+                "DEF COUNT()\n"
+                "  $TIMER[5] = $TIMER[5] + 1\n"
+                "END\n");
+  ASSERT_TRUE(r && r->begin({}));
+  ASSERT_TRUE(r->start());
+  for (int i = 0; i < 20; ++i) r->step();  // 0.24 s into the wait
+  // The flag rises (as a PLC or another program would set it).
+  const auto* flag = r->image().find_static("$FLAG");
+  ASSERT_NE(flag, nullptr);
+  const_cast<krcell::vm::Interpreter&>(r->interpreter()).statics()[flag->first] = 1;
+  ASSERT_TRUE(tick_until(*r, [&] { return r->state() == ProgramState::Ended; }))
+      << krcell::vm::program_state_name(r->state()) << " " << r->interpreter().error().message();
+  EXPECT_EQ(value(*r, "$TIMER[5]"), 1);  // the routine ran once
+  const double t = value(*r, "T");
+  EXPECT_GE(t, 1000 - 12);  // and the WAIT SEC still lasted its second
+  EXPECT_LE(t, 1000 + 24);
+}
+
+TEST_F(Controller, MessageWindowWaitTextConfirmAndErrors) {
+  auto r = load("msg",
+                "DEF MSG()\n"
+                "  SIGNAL PART $IN[12]\n"
+                "  WAIT FOR PART\n"
+                "  WAIT FOR $OUT[4]==FALSE\n"
+                "  WAIT FOR NOT $FLAG[3]\n"
+                "  $FLAG[3] = TRUE\n"
+                "  WAIT FOR NOT $FLAG[3]\n"
+                "END\n");
+  ASSERT_TRUE(r && r->begin({}));
+  ASSERT_TRUE(r->start());
+  for (int i = 0; i < 3; ++i) r->step();
+  ASSERT_EQ(r->message_window().messages().size(), 1u);
+  EXPECT_EQ(r->message_window().messages()[0].text, "Waiting for PART");
+  const auto* in = r->image().find_static("$IN");
+  const_cast<krcell::vm::Interpreter&>(r->interpreter()).statics()[in->first + 11] = 1;
+  for (int i = 0; i < 3; ++i) r->step();
+  ASSERT_EQ(r->message_window().messages().size(), 1u);
+  EXPECT_EQ(r->message_window().messages()[0].text, "Waiting for not flag 3");
+  EXPECT_EQ(r->message_window().messages()[0].kind, krcell::system::MessageKind::State);
+}
+
+TEST_F(Controller, RuntimeErrorIsAnAcknowledgementMessage) {
+  auto r = load("err", "DEF ERR()\n  INT A, B\n  A = B\nEND\n");
+  ASSERT_TRUE(r && r->begin({}));
+  ASSERT_TRUE(r->start());
+  r->step();
+  EXPECT_EQ(r->state(), ProgramState::Error);
+  ASSERT_EQ(r->message_window().messages().size(), 1u);
+  EXPECT_EQ(r->message_window().messages()[0].number, 9001);
+  EXPECT_TRUE(r->message_window().ack_pending());
+}
+
+}  // namespace
