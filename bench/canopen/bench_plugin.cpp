@@ -7,6 +7,7 @@
 
 #include <poll.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <thread>
 
@@ -63,6 +64,11 @@ struct PluginRig {
         if (valid) return true;
       }
     }
+    // Say why (bounded: the queue holds what the plugin posted).
+    io::IoMessage m;
+    while (messages.try_pop(m))
+      std::fprintf(stderr, "bench: plugin message %u %s: %s\n", m.number, m.device.data(),
+                   m.text.data());
     return false;
   }
 };
@@ -82,6 +88,7 @@ void BM_PluginTpdoToImage_VirtualThread(benchmark::State& state) {
       io::InputExchange x(rig.img, rig.owns);
       rig.plugin.read_inputs(io::RobotTime{0}, x);
       if (rig.img.in(1) == v) break;
+      std::this_thread::yield();  // let the bus thread run (a controller sleeps between ticks)
       if (spin > 100000000) {
         state.SkipWithError("bit never became visible");
         return;
@@ -145,6 +152,7 @@ void BM_PluginTpdoToImage_SocketCan(benchmark::State& state, const char* ifname)
           io::InputExchange x(rig.img, rig.owns);
           rig.plugin.read_inputs(io::RobotTime{0}, x);
           if (rig.img.in(1) == v) break;
+          std::this_thread::yield();
           if (spin > 100000000) {
             state.SkipWithError("bit never became visible");
             break;

@@ -32,7 +32,17 @@ namespace krcell::io {
   X(kAnalogStale, 7156, "analog input stale")                                           \
   X(kMessagesDropped, 7157, "I/O messages dropped (queue full)")                        \
   X(kAnalogClamped, 7158, "analog value clamped to range")                              \
-  X(kDiginTimeout, 7159, "DIGIN input bits invalid")
+  X(kDiginTimeout, 7159, "DIGIN input bits invalid")                                    \
+  /* run time: fieldbus (CAN) controller and node management */                         \
+  X(kBusOff, 7160, "CAN bus-off: no communication, all nodes lost")                     \
+  X(kBusErrorPassive, 7161, "CAN controller error-passive or error-warning")            \
+  X(kBusActive, 7162, "CAN controller error-active again")                              \
+  X(kBusFramesLost, 7163, "CAN frames lost (receive overflow or transmit queue full)")  \
+  X(kBusChannelError, 7164, "CAN channel error (send or receive failed)")               \
+  X(kBusProblem, 7165, "CAN bus problem reported by the controller")                    \
+  X(kDeviceNoBootUp, 7166, "device sends no boot-up message")                           \
+  X(kDeviceUnexpectedState, 7167, "device in an unexpected NMT state")                  \
+  X(kDeviceConfigFailed, 7168, "device configuration failed (identity or SDO abort)")
 
 enum class IoError : std::uint16_t {
 #define KRCELL_IO_ENUM(name, num, text) name = num,

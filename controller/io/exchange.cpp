@@ -86,6 +86,14 @@ bool InputExchange::set_digin(int ch, std::int32_t value, bool valid,
   return true;
 }
 
+bool InputExchange::set_digin(int ch, std::int32_t value, bool valid, std::uint32_t sequence,
+                              std::uint32_t served) noexcept {
+  if (!set_digin(ch, value, valid, sequence)) return false;
+  std::uint32_t& s = img_.digin_served_[ch - 1];
+  if (static_cast<std::int32_t>(served - s) > 0) s = served;
+  return true;
+}
+
 void InputExchange::invalidate_all_inputs() noexcept {
   for (int w = 0; w < IoBits::kWords; ++w)
     img_.in_valid_.set_word(w, img_.in_valid_.word(w) & ~own_.in_mask().word(w));

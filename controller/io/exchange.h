@@ -48,6 +48,10 @@ class InputExchange {
   bool set_anout_valid(int ch, bool valid) noexcept;
   /// $DIGINch word. Pass a new `sequence` for each new coherent latch (change detection).
   bool set_digin(int ch, std::int32_t value, bool valid, std::uint32_t sequence) noexcept;
+  /// Same, and marks read requests up to ticket `served` as answered by this word (the word was
+  /// latched after request `served`, see IoImage::request_digin). `served` never goes back.
+  bool set_digin(int ch, std::int32_t value, bool valid, std::uint32_t sequence,
+                 std::uint32_t served) noexcept;
   /// Marks every owned input, analog input and DIGIN word invalid (plugin-level fault).
   void invalidate_all_inputs() noexcept;
 

@@ -536,6 +536,40 @@ PluginHealth PluginHost::health(std::size_t i) const {
   return h;
 }
 
+InstanceStatus PluginHost::status(std::size_t i) const noexcept {
+  InstanceStatus st;
+  if (i >= instances_.size()) return st;
+  const Instance& inst = *instances_[i];
+  st.faulted = inst.faulted.load(std::memory_order_relaxed);
+  st.state = st.faulted ? LifecycleState::kFault : inst.state;
+  st.last_status = inst.last.load(std::memory_order_relaxed);
+  st.role = inst.info.role;
+  return st;
+}
+
+HostStatus PluginHost::status() const noexcept {
+  HostStatus h;
+  h.instances = instances_.size();
+  for (const auto& ip : instances_) {
+    const bool faulted = ip->faulted.load(std::memory_order_relaxed);
+    if (ip->state == LifecycleState::kActive && !faulted) {
+      ++h.active;
+      if (ip->last.load(std::memory_order_relaxed) == CycleStatus::kDegraded) ++h.degraded;
+    }
+    if (faulted) ++h.faulted;
+  }
+  h.messages_dropped = messages_.dropped();
+  return h;
+}
+
+bool PluginHost::digin_available(int ch) const noexcept {
+  for (const auto& ip : instances_)
+    if (ip->state == LifecycleState::kActive && !ip->faulted.load(std::memory_order_relaxed) &&
+        ip->spec.owns.owns_digin(ch))
+      return true;
+  return false;
+}
+
 int PluginHost::find(const std::string& name) const noexcept {
   for (std::size_t i = 0; i < instances_.size(); ++i)
     if (instances_[i]->spec.name == name) return static_cast<int>(i);

@@ -6,8 +6,10 @@
 //   ...                                  // steps 2..5
 //   host.exchange_outputs(now, image);  // step 6: derived plugins, then device plugins
 //   while (host.messages().try_pop(m)) message_window.add(m);
-// exchange_*() are noexcept, allocation-free and never block (each plugin's part is the
-// plugin's contract). Everything else is start-up/shut-down: not real-time safe.
+//   if (!host.status().all_ok()) ...     // per-tick status (InstanceStatus / HostStatus)
+// exchange_*(), messages().try_pop(), status() and digin_available() are noexcept,
+// allocation-free and never block (each plugin's part is the plugin's contract). Everything
+// else is start-up/shut-down or monitoring: not real-time safe.
 //
 // Fault handling done by the host (on top of what a plugin does itself):
 // * a plugin returning CycleStatus::kFault, or one that is not ACTIVE: all its inputs are
@@ -60,6 +62,24 @@ struct InstanceInfo {
   std::string owns;  ///< Ownership::describe()
 };
 
+/// Per-tick status of one instance: plain data, read without allocation or locking (tick
+/// thread, e.g. to show a "plugin faulted" lamp or to stop the program on a lost device).
+struct InstanceStatus {
+  LifecycleState state = LifecycleState::kUnconfigured;  ///< kFault while the host faults it
+  CycleStatus last_status = CycleStatus::kOk;            ///< what read_inputs returned last tick
+  bool faulted = false;  ///< kFault returned and not recovered yet (inputs invalid, outputs safe)
+  PluginInfo::Role role = PluginInfo::Role::kDevice;
+};
+
+/// Summary over all instances for one tick (allocation-free).
+struct HostStatus {
+  std::size_t instances = 0, active = 0;
+  std::size_t degraded = 0;  ///< active instances whose last read_inputs returned kDegraded
+  std::size_t faulted = 0;   ///< instances the host currently treats as faulted
+  std::uint64_t messages_dropped = 0;  ///< total messages lost because the queue was full
+  bool all_ok() const noexcept { return active == instances && degraded == 0 && faulted == 0; }
+};
+
 class PluginHost {
  public:
   explicit PluginHost(HostOptions options);
@@ -101,7 +121,18 @@ class PluginHost {
   void exchange_outputs(RobotTime now, IoImage& image) noexcept;  ///< step 6
 
   /// Messages from plugins and from the host (non-blocking producers, drained by the tick).
+  /// Each IoMessage is plain data: kind, number (io/errors.h), robot time, source (instance),
+  /// device, text, code (EMCY error code, SDO abort code, errno, frame count ...).
   MessageQueue& messages() noexcept { return messages_; }
+
+  // ---- per-tick status (tick thread; noexcept, no allocation, no lock) ----------------------
+  /// Status of instance i (0 <= i < size()); a default InstanceStatus for a bad index.
+  InstanceStatus status(std::size_t i) const noexcept;
+  HostStatus status() const noexcept;
+  /// True if an active, not faulted instance owns $DIGINch, i.e. a read request
+  /// (IoImage::request_digin) will be answered. The interpreter should refuse a static read
+  /// of an unserved $DIGIN (or time out) instead of waiting forever.
+  bool digin_available(int ch) const noexcept;
 
   // ---- monitoring (any non-tick thread; not concurrently with load/shutdown) ----------------
   std::size_t size() const noexcept;

@@ -38,6 +38,8 @@ void IoImage::reset(IoSize size) noexcept {
   anin_valid_ = anout_valid_ = anin_changed_ = 0;
   digin_.fill(DiginWord{});
   digin_prev_seq_.fill(0);
+  digin_requested_.fill(0);
+  digin_served_.fill(0);
   digin_changed_ = 0;
   apply_constants();
   in_prev_ = in_;

@@ -105,6 +105,33 @@ class IoImage {
   void set_out_bits(int first, int count, std::uint64_t bits) noexcept;
   void set_anout(int ch, float v) noexcept;  ///< clamps to -1..1; NaN -> 0.0
 
+  // ---- DIGIN read requests (static read `N = $DIGIN2`, manual 5.6) ---------------------------
+  // The interpreter asks for a fresh latch and waits (like WAIT FOR) until it is delivered:
+  //   const auto t = image.request_digin(2);          // step 5, tick k
+  //   ... later ticks: if (image.digin_done(2, t)) value = image.digin(2).value;
+  // The digin plugin raises the strobe in step 6 of tick k at the earliest, waits the latch
+  // time and delivers the word in a step 1 with served() >= t: the word was latched after the
+  // request (never a word whose strobe was raised before it). Tickets wrap (modular compare).
+  // A DIGIN ON cycle needs no request: with `trigger: continuous` (default) the plugin latches
+  // back to back; with `trigger: request` only on request (then request every cycle).
+  // Whether anything serves $DIGINn at all: PluginHost::digin_available(n).
+  /// Registers a read request for $DIGINch; returns its ticket (0 for a bad channel).
+  std::uint32_t request_digin(int ch) noexcept {
+    return digin_index_ok(ch) ? ++digin_requested_[ch - 1] : 0;
+  }
+  /// Latest ticket requested for $DIGINch (for the digin plugin).
+  std::uint32_t digin_requested(int ch) const noexcept {
+    return digin_index_ok(ch) ? digin_requested_[ch - 1] : 0;
+  }
+  /// Latest ticket served: the word in digin(ch) was latched after request `digin_served(ch)`.
+  std::uint32_t digin_served(int ch) const noexcept {
+    return digin_index_ok(ch) ? digin_served_[ch - 1] : 0;
+  }
+  /// True once the word answering `ticket` (or a later one) is in digin(ch).
+  bool digin_done(int ch, std::uint32_t ticket) const noexcept {
+    return digin_index_ok(ch) && static_cast<std::int32_t>(digin_served_[ch - 1] - ticket) >= 0;
+  }
+
   // ---- change detection (host calls these around step 1) ------------------------------------
   void begin_input_cycle() noexcept;
   void end_input_cycle() noexcept;
@@ -147,6 +174,7 @@ class IoImage {
   std::uint32_t anin_valid_ = 0, anout_valid_ = 0, anin_changed_ = 0;
   std::array<DiginWord, kDiginChannels> digin_{};
   std::array<std::uint32_t, kDiginChannels> digin_prev_seq_{};
+  std::array<std::uint32_t, kDiginChannels> digin_requested_{}, digin_served_{};
   std::uint32_t digin_changed_ = 0;
 };
 

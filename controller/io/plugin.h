@@ -85,7 +85,7 @@
 namespace krcell::io {
 
 /// Version of the binary interface between the host and plugin shared objects.
-inline constexpr std::uint32_t kPluginAbiVersion = 1;
+inline constexpr std::uint32_t kPluginAbiVersion = 2;  // 2: DIGIN read requests in IoImage
 
 /// Names of the exported symbols.
 inline constexpr const char* kPluginAbiSymbol = "krcell_io_plugin_abi";

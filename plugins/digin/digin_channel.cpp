@@ -13,6 +13,7 @@ void DiginChannel::reset() noexcept {
   phase_ = Phase::kIdle;
   t_ = io::RobotTime{0};
   valid_ = false;
+  served_ = pending_ = 0;
 }
 
 void DiginChannel::sample(const io::IoImage& img) noexcept {
@@ -35,24 +36,30 @@ bool DiginChannel::on_read(io::RobotTime now, io::InputExchange& io) noexcept {
   bool delivered = false;
   if (cfg_.strobe == 0) {
     sample(io.image());
+    served_ = io.image().digin_requested(cfg_.digin);  // bits read after every request so far
     delivered = true;
   } else if (phase_ == Phase::kLatching && now >= t_ + cfg_.latch) {
     sample(io.image());
+    served_ = pending_;
     delivered = true;
     phase_ = Phase::kReleasing;
     t_ = now;
   } else if (phase_ == Phase::kReleasing && now >= t_ + cfg_.release) {
     phase_ = Phase::kIdle;
   }
-  io.set_digin(cfg_.digin, value_, valid_, seq_);
+  io.set_digin(cfg_.digin, value_, valid_, seq_, served_);
   return delivered;
 }
 
 void DiginChannel::on_write(io::RobotTime now, io::OutputExchange& io) noexcept {
   if (cfg_.strobe == 0) return;
   if (phase_ == Phase::kIdle) {
-    phase_ = Phase::kLatching;
-    t_ = now;
+    const std::uint32_t requested = io.image().digin_requested(cfg_.digin);
+    if (!cfg_.on_request || requested != served_) {
+      phase_ = Phase::kLatching;
+      t_ = now;
+      pending_ = requested;
+    }
   }
   const bool active = phase_ == Phase::kLatching;
   io.drive_out(cfg_.strobe, active ? cfg_.level : !cfg_.level);

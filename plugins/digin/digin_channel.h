@@ -8,6 +8,9 @@
 // The word is read from the image in a single read_inputs call after the device plugins have
 // updated their inputs for the tick, so it never mixes bits of two latches. Without a strobe
 // the bits are read every tick (no coherence guarantee; like a plain SIGNAL).
+// Read requests: when the strobe is raised the channel notes the latest requested ticket
+// (IoImage::digin_requested); the word delivered for that latch answers it (served), so a
+// static read waits for a word latched after the read started.
 #pragma once
 
 #include <cstdint>
@@ -24,6 +27,9 @@ struct ChannelConfig {
   bool level = true;           ///< $STROBEnLEV: TRUE = high pulse
   io::RobotTime latch{0};      ///< strobe active -> read (device latch + bus delay)
   io::RobotTime release{0};    ///< minimum strobe-inactive time between two reads
+  /// false (`trigger: continuous`): latch back to back. true (`trigger: request`): start a
+  /// latch only while a read request (IoImage::request_digin) is outstanding.
+  bool on_request = false;
 };
 
 /// Interprets `bits` raw bits as $DIGINnCODE says (two's complement for #SIGNED).
@@ -47,6 +53,8 @@ class DiginChannel {
   std::int32_t value() const noexcept { return value_; }
   bool valid() const noexcept { return valid_; }
   std::uint32_t sequence() const noexcept { return seq_; }
+  /// Ticket answered by the current word (0: none yet).
+  std::uint32_t served() const noexcept { return served_; }
   std::uint64_t invalid_reads() const noexcept { return invalid_reads_; }
 
  private:
@@ -57,6 +65,8 @@ class DiginChannel {
   std::int32_t value_ = 0;
   bool valid_ = false;
   std::uint32_t seq_ = 0;
+  std::uint32_t served_ = 0;   // ticket the delivered word answers
+  std::uint32_t pending_ = 0;  // ticket noted when the strobe was raised
   std::uint64_t invalid_reads_ = 0;
 };
 

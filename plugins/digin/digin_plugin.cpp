@@ -39,9 +39,9 @@ class DiginPlugin final : public io::Plugin {
       if (list.empty())
         throw ParamError("channels", "at least one DIGIN channel is needed", params);
       for (const auto& [n, key] : list) {
-        p.allow_keys(
-            n, key,
-            {"digin", "inputs", "code", "strobe", "strobe_level", "latch_ms", "release_ms"});
+        p.allow_keys(n, key,
+                     {"digin", "inputs", "code", "strobe", "strobe_level", "latch_ms", "release_ms",
+                      "trigger"});
         ChannelConfig c;
         c.digin = static_cast<int>(p.integer(n, key, "digin", std::nullopt, 1, io::kDiginChannels));
         if (!owns.owns_digin(c.digin))
@@ -82,6 +82,12 @@ class DiginPlugin final : public io::Plugin {
         const double cycle_ms = std::chrono::duration<double, std::milli>(ctx.cycle_time).count();
         c.latch = from_ms(p.number(n, key, "latch_ms", cycle_ms, 0.0, 10000.0));
         c.release = from_ms(p.number(n, key, "release_ms", 0.0, 0.0, 10000.0));
+        c.on_request = p.choice(n, key, "trigger", {"continuous", "request"}, 0) == 1;
+        if (c.on_request && c.strobe == 0)
+          throw ParamError(ParamReader::join(key, "trigger"),
+                           "'trigger: request' needs a strobe (without one the bits are read "
+                           "every cycle)",
+                           n["trigger"]);
         channels.emplace_back(c);
       }
     } catch (const ParamError& e) {

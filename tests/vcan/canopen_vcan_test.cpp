@@ -150,6 +150,32 @@ TEST_F(Vcan, SdoExpeditedAndSegmented) {
   EXPECT_EQ(g->write(0x1018, 1, {0, 0, 0, 0}).ec, SdoErrc::read_only);
 }
 
+TEST_F(Vcan, SdoBlockTransfer) {
+  std::vector<uint8_t> blob(2000);
+  for (std::size_t i = 0; i < blob.size(); ++i) blob[i] = static_cast<uint8_t>(i * 13 + 7);
+  Env::Sdo w, r;
+  g->master->sdo_write(
+      g->node, 0x2001, 0, blob,
+      [&w](std::error_code ec, uint16_t, uint8_t, std::span<const uint8_t>) {
+        w = {true, ec, {}};
+      },
+      /*block=*/true);
+  ASSERT_TRUE(g->run_until([&] { return w.done; }, 5s));
+  ASSERT_FALSE(w.ec) << w.ec.message();
+  g->master->sdo_read(
+      g->node, 0x2001, 0,
+      [&r](std::error_code ec, uint16_t, uint8_t, std::span<const uint8_t> d) {
+        r = {true, ec, {d.begin(), d.end()}};
+      },
+      /*block=*/true);
+  ASSERT_TRUE(g->run_until([&] { return r.done; }, 5s));
+  ASSERT_FALSE(r.ec) << r.ec.message();
+  EXPECT_EQ(r.data, blob);
+  EXPECT_EQ(g->master->sdo_client(g->node)->block_stats().transfers, 2u);
+  // Read back segmented as well: the device really holds the data.
+  EXPECT_EQ(g->read(0x2001, 0).data, blob);
+}
+
 TEST_F(Vcan, PdoRoundTrip) {
   ASSERT_TRUE(g->master->set_rpdo(g->node, 0, {0x5A}));
   ASSERT_TRUE(g->master->set_rpdo(g->node, 1, {0x00, 0x20, 0x00, 0xE0}));  // 8192, -8192

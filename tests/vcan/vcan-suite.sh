@@ -1,17 +1,21 @@
 #!/usr/bin/env bash
-# vcan-suite.sh TEST_BINARY SIM_BINARY
+# vcan-suite.sh TEST_BINARY SIM_BINARY [PLUGIN_TEST_BINARY]
 # Runs on a machine with AF_CAN and an up vcan0 (normally inside run-in-vm.sh): starts candump
-# and the device simulator (node 5), runs the master tests, stops both, then cross-checks the
-# candump log for the frames the master must have sent. Exit code 0 only if everything passed.
+# and the device simulator (node 5), runs the master tests; then (with PLUGIN_TEST_BINARY)
+# starts two more simulators (node 6: transparent strobe-latched encoder logging its latches,
+# node 7: looped-back I/O with event PDOs) and runs the plugin tests (io::PluginHost with the
+# canopen and digin plugins); stops everything, then cross-checks the candump log for the
+# frames the master must have sent. Exit code 0 only if everything passed.
 set -u
 test_bin="$1"
 sim_bin="$2"
+plugin_bin="${3:-}"
 ifname="${KRCELL_VCAN_IF:-vcan0}"
 node="${KRCELL_VCAN_NODE:-5}"
 work="$(mktemp -d /tmp/krcell-vcan.XXXXXX)"
 rc=0
 
-candump -L "$ifname" >"$work/candump.log" 2>"$work/candump.err" &
+candump -L -r 8388608 "$ifname" >"$work/candump.log" 2>"$work/candump.err" &
 candump_pid=$!
 # Wait (bounded) until candump really listens: send a marker on an unused COB-ID until it shows.
 for _ in $(seq 100); do
@@ -25,8 +29,27 @@ sim_pid=$!
 
 "$test_bin" --gtest_color=no || rc=1
 
+if [[ -n "$plugin_bin" ]]; then
+  : >"$work/latch.log"
+  "$sim_bin" --interface "$ifname" --node 6 --di 16 --do 8 --ai 0 --ao 0 --no-loopback \
+    --encoder 7,0,16,1000 --transparent --latch-log "$work/latch.log" >"$work/sim6.log" 2>&1 &
+  sim6_pid=$!
+  "$sim_bin" --interface "$ifname" --node 7 --di 8 --do 8 --ai 0 --ao 0 >"$work/sim7.log" 2>&1 &
+  sim7_pid=$!
+  KRCELL_VCAN_LATCH_LOG="$work/latch.log" "$plugin_bin" --gtest_color=no || rc=1
+  kill "$sim6_pid" "$sim7_pid" 2>/dev/null
+  wait "$sim6_pid" "$sim7_pid" 2>/dev/null
+  echo "encoder latches logged: $(wc -l <"$work/latch.log")"
+fi
+
 kill "$sim_pid" 2>/dev/null
 wait "$sim_pid" 2>/dev/null
+# candump may lag behind in the emulated VM: stop it only when it has logged an end marker.
+cansend "$ifname" 7FF#454E44
+for _ in $(seq 600); do
+  grep -q "7FF#454E44" "$work/candump.log" && break
+  sleep 0.05
+done
 kill "$candump_pid" 2>/dev/null
 wait "$candump_pid" 2>/dev/null
 
@@ -49,9 +72,19 @@ check "RPDO2 to node $node (analog outputs)" "$(cob 0x300)#00200"
 check "TPDO1 from node $node" "$(cob 0x180)#5A$"
 check "TPDO1 sent with cansend" "$(cob 0x180)#C3$"
 check "SDO request to node $node" "$(cob 0x600)#"
+check "SDO block download initiate to node $node" "$(cob 0x600)#C6012000D0070000$"
+check "SDO block upload initiate to node $node" "$(cob 0x600)#A401200020000000$"
 check "EMCY from node $node" "$(cob 0x080)#3081"
+if [[ -n "$plugin_bin" ]]; then
+  check "NMT start node 6 (plugin)" "000#0106$"
+  check "strobe: RPDO1 to node 6 with output bit 7" "206#[89A-F][0-9A-F]$"
+  check "encoder TPDO1 from node 6" "186#[0-9A-F]{4}$"
+  check "RPDO1 to node 7 (\$OUT[9..16] = 0x5A)" "207#5A$"
+  check "NMT enter pre-operational at deactivate" "000#8000$"
+fi
 echo "candump: $(wc -l <"$work/candump.log") frames logged, sim log:"
 sed 's/^/  sim: /' "$work/sim.log"
+[[ -n "$plugin_bin" ]] && sed 's/^/  sim6: /' "$work/sim6.log" && sed 's/^/  sim7: /' "$work/sim7.log"
 if [[ $rc -ne 0 ]]; then
   echo "vcan suite FAILED; candump log kept in $work"
 else

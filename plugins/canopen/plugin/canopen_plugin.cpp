@@ -312,7 +312,8 @@ io::Result CanopenPlugin::configure(const io::PluginContext& ctx, const YAML::No
         if (s["encoder"]) {
           const std::string ek = ParamReader::join(k, "encoder");
           const YAML::Node& e = s["encoder"];
-          p.allow_keys(e, ek, {"strobe_output", "first_input", "bits", "counts_per_second"});
+          p.allow_keys(
+              e, ek, {"strobe_output", "first_input", "bits", "counts_per_second", "transparent"});
           dc.encoder.enabled = true;
           dc.encoder.strobe_output =
               static_cast<unsigned>(p.integer(e, ek, "strobe_output", std::nullopt, 0, 63));
@@ -320,6 +321,7 @@ io::Result CanopenPlugin::configure(const io::PluginContext& ctx, const YAML::No
               static_cast<unsigned>(p.integer(e, ek, "first_input", std::nullopt, 0, 63));
           dc.encoder.bits = static_cast<unsigned>(p.integer(e, ek, "bits", 16, 1, 32));
           dc.encoder.counts_per_second = p.number(e, ek, "counts_per_second", 1000.0, 0.0, 1e9);
+          dc.encoder.transparent = p.boolean(e, ek, "transparent", false);
         }
         sims_.push_back(std::move(dc));
       }
@@ -364,11 +366,15 @@ io::Result CanopenPlugin::configure(const io::PluginContext& ctx, const YAML::No
   for (auto& dc : sims_) {
     sim_eps_.push_back(vbus_->open());
     devices_.push_back(std::make_unique<co::sim::Device>(*sim_eps_.back(), *clock_, dc));
+    devices_.back()->set_error_injector(
+        [bus = vbus_.get()](const co::CanFrame& f) { bus->inject_error(f); });
   }
   master_ = std::make_unique<co::Master>(*channel_, *clock_, master_cfg_);
   master_->set_event_handler([this](const co::MasterEvent& e) { on_event(e); });
   shared_ = std::make_unique<Shared[]>(maps_.size());
   out_valid_sent_.assign(maps_.size(), 2);
+  rate_ = {};
+  bus_state_ = static_cast<uint8_t>(co::BusState::active);
   {
     std::lock_guard lock(health_mu_);
     health_.assign(maps_.size(), Health{});
@@ -410,18 +416,68 @@ void CanopenPlugin::on_event(const co::MasterEvent& e) {
            e.emcy_code);
       break;
     case K::config_error:
-      post(io::MessageKind::kError, io::number(io::IoError::kDeviceLost), device, e.text,
+      post(io::MessageKind::kError, io::number(io::IoError::kDeviceConfigFailed), device, e.text,
            e.ec.category() == co::sdo_category() ? co::abort_code(e.ec) : 0);
       break;
     case K::no_boot_up:
+      post(io::MessageKind::kWarning, io::number(io::IoError::kDeviceNoBootUp), device, e.text);
+      break;
     case K::node_state:
-      post(io::MessageKind::kWarning, 0, device, e.text);
+      post(io::MessageKind::kWarning, io::number(io::IoError::kDeviceUnexpectedState), device,
+           e.text);
       break;
     case K::bus_state:
-    case K::bus_error:
-      post(e.bus == co::BusState::bus_off ? io::MessageKind::kError : io::MessageKind::kWarning, 0,
-           "", e.text);
+      switch (e.bus) {
+        case co::BusState::bus_off:
+          post(io::MessageKind::kError, io::number(io::IoError::kBusOff), "", e.text);
+          break;
+        case co::BusState::passive:
+        case co::BusState::warning:
+          post(io::MessageKind::kWarning, io::number(io::IoError::kBusErrorPassive), "", e.text);
+          break;
+        case co::BusState::active:
+          post(io::MessageKind::kInfo, io::number(io::IoError::kBusActive), "", e.text);
+          break;
+      }
       break;
+    case K::bus_error: {
+      using B = co::MasterEvent::BusError;
+      io::IoError num = io::IoError::kBusProblem;
+      io::MessageKind kind = io::MessageKind::kWarning;
+      std::size_t slot = 0;
+      uint32_t code = 0;
+      switch (e.bus_error) {
+        case B::rx_overflow:
+        case B::tx_dropped:
+          num = io::IoError::kBusFramesLost;
+          slot = 1;
+          code = static_cast<uint32_t>(e.count);
+          break;
+        case B::channel:
+          num = io::IoError::kBusChannelError;
+          kind = io::MessageKind::kError;
+          slot = 2;
+          code = static_cast<uint32_t>(e.ec.value());
+          break;
+        default:
+          break;
+      }
+      // At most one message per kind and second of robot time (a failing bus repeats every
+      // poll); the next one says how many were suppressed.
+      RateLimit& rl = rate_[slot];
+      const int64_t t = robot_time().count();
+      if (rl.posted && t - rl.last_ns < 1'000'000'000) {
+        ++rl.suppressed;
+        break;
+      }
+      std::string text = e.text;
+      if (rl.suppressed != 0) text += " (" + std::to_string(rl.suppressed) + " similar suppressed)";
+      rl.posted = true;
+      rl.last_ns = t;
+      rl.suppressed = 0;
+      post(kind, io::number(num), "", text, code);
+      break;
+    }
     case K::node_booted:
       break;
   }
@@ -440,8 +496,11 @@ void CanopenPlugin::on_event(const co::MasterEvent& e) {
       h.state = io::DeviceState::kDegraded;
     if (h.state != before) h.since = robot_time();
   } else if (e.kind == K::bus_state || e.kind == K::bus_error) {
-    ++plugin_errors_;
-    plugin_last_error_ = e.text;
+    if (e.kind == K::bus_error || e.bus != co::BusState::active) {
+      ++plugin_errors_;
+      plugin_last_error_ = e.text;
+    }
+    bus_state_.store(static_cast<uint8_t>(master_->bus_state()), std::memory_order_relaxed);
   }
 }
 
@@ -622,6 +681,11 @@ io::Result CanopenPlugin::deactivate() {
   if (master_ && (started_ || !tick_mode_)) {
     master_->nmt(co::NmtCommand::enter_preoperational, 0);
     master_->poll();
+    // The socket may push back (ENOBUFS) right now: retry, bounded (control thread, not RT).
+    for (int i = 0; i < 200 && master_->tx_queue().size() > 0; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      master_->poll();
+    }
   }
   started_ = false;
   state_ = io::LifecycleState::kInactive;
@@ -659,6 +723,25 @@ io::PluginHealth CanopenPlugin::health() const {
     d.samples = shared_ ? shared_[i].samples.load(std::memory_order_relaxed) : 0;
     h.devices.push_back(std::move(d));
   }
+  // The CAN controller itself, last: "bus <interface>", lost while bus-off.
+  io::DeviceHealth bus;
+  bus.name = "bus " + ifname_;
+  switch (static_cast<co::BusState>(bus_state_.load(std::memory_order_relaxed))) {
+    case co::BusState::active:
+      bus.state =
+          state_ == io::LifecycleState::kActive ? io::DeviceState::kOk : io::DeviceState::kUnknown;
+      break;
+    case co::BusState::warning:
+    case co::BusState::passive:
+      bus.state = io::DeviceState::kDegraded;
+      break;
+    case co::BusState::bus_off:
+      bus.state = io::DeviceState::kLost;
+      break;
+  }
+  bus.error_count = plugin_errors_;
+  bus.last_error = plugin_last_error_;
+  h.devices.push_back(std::move(bus));
   return h;
 }
 

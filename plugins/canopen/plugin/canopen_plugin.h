@@ -125,6 +125,13 @@ class CanopenPlugin final : public io::Plugin {
   std::vector<Health> health_;
   uint64_t plugin_errors_ = 0;
   std::string plugin_last_error_;
+  struct RateLimit {
+    bool posted = false;
+    int64_t last_ns = 0;
+    uint64_t suppressed = 0;
+  };
+  std::array<RateLimit, 3> rate_{};    // bus problems, lost frames, channel errors
+  std::atomic<uint8_t> bus_state_{0};  // co::BusState, for health()
 };
 
 }  // namespace krcell::plugins::canopen

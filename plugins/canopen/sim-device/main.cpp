@@ -2,7 +2,7 @@
 //
 //   krcell-canopen-sim --interface vcan0 --node 5 [--di 16 --do 16 --ai 2 --ao 2]
 //                      [--no-loopback] [--script steps.txt] [--encoder 7,8,16,1000]
-//                      [--duration 10]
+//                      [--transparent] [--latch-log FILE] [--duration 10]
 //
 // The same device runs in-process on the virtual bus (krcell::canopen::sim::Device) in the
 // unit tests. The interface must exist and be up; this program never configures the link.
@@ -46,6 +46,11 @@ int main(int argc, char** argv) {
   app.add_option("--encoder", encoder,
                  "strobe-latched encoder: STROBE_OUT_BIT,FIRST_IN_BIT,BITS,COUNTS_PER_SECOND");
   app.add_option("--duration", duration, "exit after this many seconds (0: run until signal)");
+  bool transparent = false;
+  std::string latch_log;
+  app.add_flag("--transparent", transparent,
+               "encoder inputs follow the running count while the strobe is low");
+  app.add_option("--latch-log", latch_log, "append every latched encoder count to this file");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -67,11 +72,25 @@ int main(int argc, char** argv) {
       if (std::sscanf(encoder.c_str(), "%u,%u,%u,%lf", &s, &first, &bits, &rate) != 4)
         throw std::runtime_error("--encoder: expected STROBE,FIRST,BITS,RATE, got '" + encoder +
                                  "'");
-      cfg.encoder = {true, s, first, bits, rate};
+      cfg.encoder = {true, s, first, bits, rate, transparent};
     }
     auto ch = SocketCanChannel::open(ifname);
     SteadyClock clock;
     sim::Device dev(*ch, clock, cfg);
+    dev.set_error_injector([&ch](const CanFrame& f) {
+      if (std::error_code ec = ch->inject_error(f))
+        std::fprintf(stderr, "krcell-canopen-sim: cannot inject an error frame: %s\n",
+                     ec.message().c_str());
+    });
+    std::FILE* log = nullptr;
+    if (!latch_log.empty()) {
+      log = std::fopen(latch_log.c_str(), "a");
+      if (!log) throw std::runtime_error(latch_log + ":0: cannot open the latch log");
+      dev.set_latch_handler([log](uint64_t v) {
+        std::fprintf(log, "%llu\n", static_cast<unsigned long long>(v));
+        std::fflush(log);
+      });
+    }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     const TimePoint end =
@@ -83,6 +102,7 @@ int main(int argc, char** argv) {
       ::poll(&p, 1, 1);  // wake for frames or every 1 ms for the timers
       dev.poll();
     }
+    if (log) std::fclose(log);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "krcell-canopen-sim: error: %s\n", e.what());

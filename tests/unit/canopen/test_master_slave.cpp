@@ -248,15 +248,59 @@ TEST_F(MasterSlave, ErrorFramesChangeTheBusState) {
   cell.bus.inject_error(make_error_frame(E::kBusOff));
   cell.run_for(1ms);
   EXPECT_EQ(cell.master->bus_state(), BusState::bus_off);
-  EXPECT_EQ(cell.events.back().kind, Kind::bus_state);
-  EXPECT_NE(cell.events.back().text.find("bus-off"), std::string::npos);
+  const auto bus_off = std::find_if(cell.events.begin(), cell.events.end(), [](const auto& e) {
+    return e.kind == Kind::bus_state && e.bus == BusState::bus_off;
+  });
+  ASSERT_NE(bus_off, cell.events.end());
+  EXPECT_NE(bus_off->text.find("bus-off"), std::string::npos);
   cell.bus.inject_error(make_error_frame(E::kRestarted));
   cell.run_for(1ms);
   EXPECT_EQ(cell.master->bus_state(), BusState::active);
   cell.bus.inject_error(make_error_frame(E::kNoAck));
   cell.run_for(1ms);
   EXPECT_EQ(cell.events.back().kind, Kind::bus_error);
+  EXPECT_EQ(cell.events.back().bus_error, MasterEvent::BusError::error_frame);
   EXPECT_EQ(cell.master->stats().error_frames, 4u);
+}
+
+// Bus-off: every node is lost at once (inputs invalid), the master sends nothing while the
+// controller is bus-off, and after the restart the nodes are reset, reconfigured and
+// operational again without any intervention.
+TEST_F(MasterSlave, BusOffLosesEveryNodeAndRecoversAfterTheRestart) {
+  boot(1);
+  using E = ErrorFrameInfo;
+  cell.run_for(20ms);
+  ASSERT_EQ(tpdo(0).size(), 8u);
+  const std::size_t booted0 = cell.count(Kind::node_booted, 5);
+  cell.bus.inject_error(make_error_frame(E::kBusOff));
+  cell.run_for(1ms);
+  EXPECT_EQ(cell.master->bus_state(), BusState::bus_off);
+  EXPECT_EQ(cell.master->node_state(5), NodeState::lost);
+  EXPECT_EQ(cell.count(Kind::node_lost, 5), 1u);
+  std::array<uint8_t, 8> d;
+  EXPECT_FALSE(cell.master->tpdo(5, 0, d));
+  EXPECT_EQ(cell.master->stats().bus_offs, 1u);
+  // Nothing leaves the master for 300 ms (no SYNC, no RPDO, no NMT reset), although the
+  // device keeps sending heartbeats.
+  frames.clear();
+  const uint64_t syncs = cell.master->stats().syncs_sent;
+  cell.run_for(300ms);
+  for (const CanFrame& f : frames) {
+    EXPECT_FALSE(f.cob_id() == cob::nmt || f.cob_id() == cob::sync ||
+                 (f.cob_id() >= 0x200 && f.cob_id() < 0x580) || f.cob_id() == 0x605)
+        << std::hex << f.cob_id();
+  }
+  EXPECT_EQ(cell.master->stats().syncs_sent, syncs);
+  EXPECT_EQ(cell.master->node_state(5), NodeState::lost);
+  // The controller restarts: heartbeat -> NMT reset -> boot-up -> configured -> operational.
+  cell.bus.inject_error(make_error_frame(E::kRestarted));
+  ASSERT_TRUE(cell.run_until([&] { return cell.master->node_operational(5); }, 2s));
+  EXPECT_EQ(cell.master->bus_state(), BusState::active);
+  EXPECT_EQ(cell.count(Kind::node_booted, 5), booted0 + 1);
+  EXPECT_NE(cell.events.back().text.find("recovered"), std::string::npos);
+  cell.run_for(20ms);
+  EXPECT_TRUE(cell.master->tpdo(5, 0, d));
+  EXPECT_GT(cell.master->stats().syncs_sent, syncs);
 }
 
 TEST_F(MasterSlave, TransmitBackPressureDelaysButLosesNothing) {

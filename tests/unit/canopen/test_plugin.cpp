@@ -106,7 +106,9 @@ TEST(CanopenPlugin, LoadsThroughTheHostAndLoopsOutputsToInputs) {
   h.tick();
   EXPECT_TRUE(h.img.in(4));
   PluginHealth health = h.host.health(0);
-  ASSERT_EQ(health.devices.size(), 2u);
+  ASSERT_EQ(health.devices.size(), 3u);  // two nodes and the bus
+  EXPECT_EQ(health.devices[2].name, "bus virtual");
+  EXPECT_EQ(health.devices[2].state, DeviceState::kOk);
   EXPECT_EQ(health.devices[0].name, "io-left");
   EXPECT_EQ(health.devices[0].state, DeviceState::kOk);
   EXPECT_GT(health.devices[0].samples, 100u);  // 2 sync TPDOs every 4 ms for ~0.5 s
@@ -295,6 +297,114 @@ plugins:
     EXPECT_NE(d[0].format().find("not in the EDS"), std::string::npos) << d[0].format();
   }
   std::filesystem::remove_all(dir);
+}
+
+// CAN controller problems from error frames become numbered messages; bus-off loses every
+// node (inputs invalid, outputs in the safe state) and recovery after the restart is automatic.
+TEST(CanopenPlugin, BusErrorsAreNumberedMessagesAndBusOffRecoversAutomatically) {
+  Host h;
+  auto d = h.load(R"(
+plugins:
+  - name: can0
+    type: canopen
+    owns: {in: ["1-16"], out: [{range: "1-8", safe: on}, "9-16"]}
+    params:
+      interface: virtual
+      nodes:
+        - id: 5
+          in: {first: 1, count: 8}
+          out: {first: 1, count: 8}
+          heartbeat_ms: 50
+          simulate:
+            script: "600 buserror passive\n610 buserror protocol\n611 buserror protocol\n612 buserror protocol\n620 buserror active\n1000 buserror busoff\n1300 buserror restarted\n"
+        - id: 6
+          in: {first: 9, count: 8}
+          out: {first: 9, count: 8}
+          heartbeat_ms: 50
+          simulate: {}
+)");
+  ASSERT_TRUE(d.empty()) << d[0].format();
+  ASSERT_TRUE(h.host.activate().empty());
+  h.img.set_out(3, false);
+  h.img.set_out(10, true);
+  h.run_until(900ms);
+  ASSERT_TRUE(h.img.in_valid(1));
+  ASSERT_TRUE(h.img.in(10));
+  auto numbers = [&](IoError e) {
+    std::size_t n = 0;
+    for (const auto& m : h.msgs) n += m.number == number(e);
+    return n;
+  };
+  EXPECT_EQ(numbers(IoError::kBusErrorPassive), 1u);
+  EXPECT_EQ(numbers(IoError::kBusActive), 1u);
+  EXPECT_EQ(numbers(IoError::kBusProblem), 1u);  // three error frames in 3 ms: rate-limited
+  for (const auto& m : h.msgs) {
+    if (m.number == number(IoError::kBusErrorPassive)) {
+      EXPECT_EQ(m.kind, MessageKind::kWarning);
+      EXPECT_EQ(m.source_view(), "can0");
+      EXPECT_NE(m.text_view().find("error-passive"), std::string_view::npos) << m.text_view();
+    }
+  }
+  EXPECT_EQ(numbers(IoError::kDeviceLost), 0u);
+
+  h.run_until(1100ms);  // bus-off at 1000 ms
+  EXPECT_EQ(numbers(IoError::kBusOff), 1u);
+  EXPECT_EQ(numbers(IoError::kDeviceLost), 2u);  // both nodes, at once
+  for (const auto& m : h.msgs)
+    if (m.number == number(IoError::kBusOff)) {
+      EXPECT_EQ(m.kind, MessageKind::kError);
+    }
+  EXPECT_FALSE(h.img.in_valid(1));
+  EXPECT_FALSE(h.img.in_valid(9));
+  EXPECT_FALSE(h.img.out_valid(3));  // the host hands the safe state (on) for 1-8
+  EXPECT_FALSE(h.img.out_valid(10));
+  PluginHealth health = h.host.health(0);
+  ASSERT_EQ(health.devices.size(), 3u);
+  EXPECT_EQ(health.devices[2].state, DeviceState::kLost);
+  EXPECT_EQ(health.devices[0].state, DeviceState::kLost);
+
+  h.run_until(2500ms);  // restarted at 1300 ms: reset, boot, configure, start
+  EXPECT_EQ(numbers(IoError::kBusActive), 2u);
+  EXPECT_EQ(numbers(IoError::kDeviceRecovered), 2u);
+  EXPECT_TRUE(h.img.in_valid(1));
+  EXPECT_TRUE(h.img.in_valid(9));
+  EXPECT_TRUE(h.img.out_valid(3));
+  EXPECT_TRUE(h.img.in(10));
+  EXPECT_FALSE(h.img.in(3));  // the program's value again, not the safe state
+  health = h.host.health(0);
+  EXPECT_EQ(health.devices[2].state, DeviceState::kOk);
+  EXPECT_EQ(health.devices[0].state, DeviceState::kOk);
+}
+
+// A boot write the device refuses stops the node (inputs stay invalid) with 7168 and the
+// CiA 301 abort code.
+TEST(CanopenPlugin, NodeConfigurationFailureIsMessage7168WithTheAbortCode) {
+  Host h;
+  auto d = h.load(R"(
+plugins:
+  - name: can0
+    type: canopen
+    owns: {in: ["1-8"], out: ["1-8"]}
+    params:
+      interface: virtual
+      nodes:
+        - id: 5
+          in: {first: 1, count: 8}
+          out: {first: 1, count: 8}
+          boot_sdo: [{index: 0x1018, sub: 1, value: 1, size: 4}]
+          simulate: {}
+)");
+  ASSERT_TRUE(d.empty()) << d[0].format();
+  ASSERT_TRUE(h.host.activate().empty());
+  h.run_until(500ms);
+  const IoMessage* m = nullptr;
+  for (const auto& x : h.msgs)
+    if (x.number == number(IoError::kDeviceConfigFailed)) m = &x;
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->kind, MessageKind::kError);
+  EXPECT_EQ(m->code, 0x06010002u);  // attempt to write a read-only object
+  EXPECT_EQ(m->device_view(), "node 5");
+  EXPECT_FALSE(h.img.in_valid(1));
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <random>
 #include <set>
 
@@ -140,6 +141,90 @@ TEST(Digin, StrobeLevelAndTiming) {
   EXPECT_EQ(strobe, expected);
 }
 
+// A static read (`N = $DIGIN2`) as the interpreter does it: request_digin() in the program
+// step, wait until digin_done(). Property: the answering word is the counter at a strobe edge
+// at or after the request, for every request, in both trigger modes; with `trigger: request`
+// the strobe only moves on request.
+struct StaticReads {
+  int requests = 0, answered = 0, latched_after = 0;
+  int max_wait = 0;
+};
+StaticReads run_static_reads(Cell& c, int reads, double rate, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  StaticReads r;
+  RobotTime last_edge{-1};
+  bool prev_active = false;
+  auto tick = [&](const std::function<void(IoImage&)>& program = {}) {
+    const RobotTime now = c.now;
+    c.tick(program);
+    const bool active = c.image.out(150);
+    if (active && !prev_active) last_edge = now;
+    prev_active = active;
+  };
+  for (int k = 0; k < reads; ++k) {
+    for (unsigned idle = rng() % 4; idle > 0; --idle) tick();
+    RobotTime asked{0};
+    std::uint32_t ticket = 0;
+    tick([&](IoImage& img) {
+      asked = c.now;
+      ticket = img.request_digin(2);
+    });
+    ++r.requests;
+    int waited = 0;
+    while (!c.image.digin_done(2, ticket) && waited < 20) {
+      tick();
+      ++waited;
+    }
+    if (!c.image.digin_done(2, ticket)) continue;
+    ++r.answered;
+    r.max_wait = std::max(r.max_wait, waited);
+    const DiginWord w = c.image.digin(2);
+    EXPECT_TRUE(w.valid);
+    // The word came from the latest edge (the strobe is low again only after the read).
+    if (last_edge >= asked &&
+        static_cast<std::uint64_t>(w.value) == counter_at(last_edge, rate, 0, 16))
+      ++r.latched_after;
+  }
+  return r;
+}
+
+TEST(Digin, StaticReadRequestIsAnsweredByAWordLatchedAfterIt) {
+  const double rate = 1000.0;  // one count per ms: words from different ticks differ
+  std::string yaml = cell_yaml(16, rate, 0.0, 12.0, 0.0);
+  yaml.insert(yaml.rfind('}'), ", trigger: request");
+  Cell c;
+  c.start(yaml);
+  for (int k = 0; k < 10; ++k) {
+    c.tick();
+    EXPECT_FALSE(c.image.out(150)) << "no request, no strobe";
+  }
+  EXPECT_EQ(c.image.digin(2).sequence, 0u);
+  const StaticReads r = run_static_reads(c, 40, rate, 7);
+  EXPECT_EQ(r.answered, r.requests);
+  EXPECT_EQ(r.latched_after, r.requests);
+  EXPECT_EQ(r.max_wait, 1);  // strobe in step 6 of the request tick, read one cycle later
+  // Without requests the strobe rests again.
+  c.tick();
+  c.tick();
+  EXPECT_FALSE(c.image.out(150));
+}
+
+TEST(Digin, ContinuousLatchingAnswersRequestsOnlyWithALaterLatch) {
+  const double rate = 1000.0;
+  Cell c;
+  c.start(cell_yaml(16, rate, 0.0, 24.0, 0.0));  // a latch spans two ticks
+  const StaticReads r = run_static_reads(c, 40, rate, 11);
+  EXPECT_EQ(r.answered, r.requests);
+  EXPECT_EQ(r.latched_after, r.requests);
+  EXPECT_GE(r.max_wait, 3);  // a request during a latch waits for the next one
+  // Tickets compare modulo 2^32 and bad channels give 0.
+  IoImage img;
+  EXPECT_EQ(img.request_digin(7), 0u);
+  EXPECT_EQ(img.request_digin(1), 1u);
+  EXPECT_FALSE(img.digin_done(1, 1));
+  EXPECT_TRUE(img.digin_done(1, 0));
+}
+
 TEST(Digin, SignedInterpretation) {
   using plugins::digin::interpret;
   EXPECT_EQ(interpret(0x800, 12, true), -2048);
@@ -215,6 +300,14 @@ TEST(Digin, ConfigErrors) {
 )");
   EXPECT_TRUE(test::has_diag(d, IoError::kPluginBadParam,
                              {"plugins[0].params.channels[0].code", "'bcd' is not one of"}))
+      << test::format_all(d);
+  Cell c4;
+  d = c4.load(R"(plugins:
+  - {name: digin, type: digin, owns: {digin: [1]},
+     params: {channels: [{digin: 1, inputs: "1-8", trigger: request}]}}
+)");
+  EXPECT_TRUE(test::has_diag(d, IoError::kPluginBadParam,
+                             {"plugins[0].params.channels[0].trigger", "needs a strobe"}))
       << test::format_all(d);
 }
 

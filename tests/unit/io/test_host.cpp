@@ -61,8 +61,10 @@ TEST(PluginHost, MissingPluginNamesInstanceKeyAndDirectories) {
 TEST(PluginHost, AbiMismatchIsRefusedBeforeTheFactoryRuns) {
   Cell c;
   auto d = c.load("plugins: [{name: old, type: test_badabi}]");
-  EXPECT_TRUE(has_diag(d, IoError::kPluginAbiMismatch,
-                       {"plugin 'old'", "built for plugin ABI 42", "this controller has ABI 1"}))
+  EXPECT_TRUE(
+      has_diag(d, IoError::kPluginAbiMismatch,
+               {"plugin 'old'", "built for plugin ABI " + std::to_string(kPluginAbiVersion + 41),
+                "this controller has ABI " + std::to_string(kPluginAbiVersion)}))
       << test::format_all(d);
 }
 
@@ -252,6 +254,46 @@ TEST(PluginHost, PluginFaultInvalidatesEverythingAndRecovers) {
   EXPECT_EQ(msgs[1].number, 7153);
   EXPECT_EQ(msgs[1].time, 72ms);
   // While faulted, the device was handed the safe state (FALSE) instead of TRUE.
+}
+
+// The per-tick status the controller reads without allocating: faulted, degraded, and
+// whether a $DIGIN read request will be served.
+TEST(PluginHost, PerTickStatusFollowsFaultsAndDeviceLoss) {
+  Cell c;
+  c.start(R"(plugins:
+  - {name: dev, type: test_lossy, owns: {in: ["5-6"], out: ["5-6"]},
+     params: {fault_at_s: 0.036, fault_until_s: 0.072, lose_at_s: 0.2, recover_at_s: 0.3}}
+  - {name: digin, type: digin, owns: {digin: [2]},
+     params: {channels: [{digin: 2, inputs: "5-6"}]}}
+)");
+  EXPECT_EQ(c.host.status(0).state, LifecycleState::kActive);
+  EXPECT_EQ(c.host.status(1).role, PluginInfo::Role::kDerived);
+  EXPECT_EQ(c.host.status(7).state, LifecycleState::kUnconfigured);  // bad index: default
+  EXPECT_TRUE(c.host.digin_available(2));
+  EXPECT_FALSE(c.host.digin_available(1));
+  std::vector<HostStatus> st;
+  std::vector<InstanceStatus> dev;
+  for (int k = 0; k < 30; ++k) {
+    c.tick();
+    st.push_back(c.host.status());
+    dev.push_back(c.host.status(0));
+  }
+  EXPECT_TRUE(st[1].all_ok());
+  EXPECT_EQ(st[1].instances, 2u);
+  EXPECT_EQ(st[1].active, 2u);
+  EXPECT_EQ(st[3].faulted, 1u);  // t = 36 ms .. 72 ms
+  EXPECT_TRUE(dev[3].faulted);
+  EXPECT_EQ(dev[3].state, LifecycleState::kFault);
+  EXPECT_EQ(dev[3].last_status, CycleStatus::kFault);
+  EXPECT_FALSE(st[3].all_ok());
+  EXPECT_TRUE(st[7].all_ok());
+  EXPECT_EQ(st[20].degraded, 2u);  // t = 240 ms: device lost, its DIGIN word invalid
+  EXPECT_EQ(dev[20].last_status, CycleStatus::kDegraded);
+  EXPECT_FALSE(dev[20].faulted);
+  EXPECT_TRUE(st[28].all_ok());
+  c.host.deactivate();
+  EXPECT_FALSE(c.host.digin_available(2));
+  EXPECT_EQ(c.host.status().active, 0u);
 }
 
 TEST(PluginHost, WriteOutsideOwnershipIsDroppedAndReportedOnce) {

@@ -68,15 +68,30 @@ TEST(RealTime, ExchangeAllocatesNothing) {
   g_allocations = 0;
 
   for (int k = 0; k < 10; ++k) c.tick();  // warm-up
+  std::size_t ok = 0, served = 0;
+  std::uint32_t ticket = 0;
+  int k = 0;
+  const std::function<void(IoImage&)> program = [&](IoImage& img) {  // built once (allocates)
+    img.set_out(1 + k % 100, (k & 1) != 0);
+    img.set_anout(1, static_cast<float>(k % 10) / 10.0f);
+    if (k % 10 == 0) ticket = img.request_digin(1);  // static reads
+    served += img.digin_done(1, ticket) ? 1 : 0;
+  };
   g_counting = true;
-  for (int k = 0; k < 2000; ++k) {
-    c.tick([k](IoImage& img) {
-      img.set_out(1 + k % 100, (k & 1) != 0);
-      img.set_anout(1, static_cast<float>(k % 10) / 10.0f);
-    });
+  for (k = 0; k < 2000; ++k) {
+    c.tick(program);
+    // What the controller reads every tick: status and messages.
+    ok += c.host.status().all_ok() ? 1 : 0;
+    ok += c.host.status(1).faulted ? 0 : 1;
+    ok += c.host.digin_available(1) ? 1 : 0;
+    IoMessage m;
+    while (c.host.messages().try_pop(m)) {
+    }
   }
   g_counting = false;
   EXPECT_EQ(g_allocations, 0u);
+  EXPECT_EQ(ok, 3u * 2000);
+  EXPECT_GT(served, 1000u);
   EXPECT_GT(c.image.digin(1).sequence, 500u);
   EXPECT_TRUE(c.image.in(300));
 }

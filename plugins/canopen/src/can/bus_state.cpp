@@ -88,6 +88,14 @@ bool TxQueue::push(const CanFrame& f) noexcept {
   return true;
 }
 
+std::size_t TxQueue::clear() noexcept {
+  const std::size_t n = size_;
+  discarded_ += n;
+  head_ = 0;
+  size_ = 0;
+  return n;
+}
+
 std::error_code TxQueue::flush(Channel& ch) noexcept {
   while (size_ > 0) {
     std::error_code ec = ch.send(ring_[head_]);

@@ -222,23 +222,23 @@ void Master::nmt(NmtCommand cmd, uint8_t node) {
   }
 }
 
-void Master::sdo_read(uint8_t node, uint16_t index, uint8_t sub, SdoCallback cb) {
+void Master::sdo_read(uint8_t node, uint16_t index, uint8_t sub, SdoCallback cb, bool block) {
   Node* n = find(node);
   if (!n) {
     if (cb) cb(SdoErrc::no_sdo, index, sub, {});
     return;
   }
-  n->sdo->upload(index, sub, std::move(cb));
+  n->sdo->upload(index, sub, std::move(cb), block);
 }
 
 void Master::sdo_write(uint8_t node, uint16_t index, uint8_t sub, std::vector<uint8_t> data,
-                       SdoCallback cb) {
+                       SdoCallback cb, bool block) {
   Node* n = find(node);
   if (!n) {
     if (cb) cb(SdoErrc::no_sdo, index, sub, {});
     return;
   }
-  n->sdo->download(index, sub, std::move(data), std::move(cb));
+  n->sdo->download(index, sub, std::move(data), std::move(cb), block);
 }
 
 bool Master::tpdo(uint8_t node, int p, std::array<uint8_t, 8>& data, TimePoint* received,
@@ -276,6 +276,7 @@ void Master::poll() {
     MasterEvent ev{MasterEvent::Kind::bus_error};
     ev.time = now;
     ev.ec = ec;
+    ev.bus_error = MasterEvent::BusError::channel;
     ev.text = "CAN receive failed: " + ec.message();
     emit(std::move(ev));
   }
@@ -283,6 +284,8 @@ void Master::poll() {
   if (cs.rx_overflow != last_rx_overflow_) {
     MasterEvent ev{MasterEvent::Kind::bus_error};
     ev.time = now;
+    ev.bus_error = MasterEvent::BusError::rx_overflow;
+    ev.count = cs.rx_overflow - last_rx_overflow_;
     ev.text = "CAN receive queue overflow: " + std::to_string(cs.rx_overflow - last_rx_overflow_) +
               " frame(s) lost";
     last_rx_overflow_ = cs.rx_overflow;
@@ -318,6 +321,12 @@ void Master::poll() {
         break;
     }
   }
+  if (bus_ == BusState::bus_off) {
+    // Nothing can be sent: discard what queued up (NMT, SDO); SYNC and PDOs pause.
+    stats_.tx_discarded_bus_off += tx_.clear();
+    next_sync_ = now + cfg_.sync_period;
+    return;
+  }
   run_sync(now);
   run_event_rpdos(now);
 
@@ -325,12 +334,15 @@ void Master::poll() {
     MasterEvent ev{MasterEvent::Kind::bus_error};
     ev.time = now;
     ev.ec = tec;
+    ev.bus_error = MasterEvent::BusError::channel;
     ev.text = "CAN send failed: " + tec.message();
     emit(std::move(ev));
   }
   if (tx_.dropped() != last_tx_dropped_) {
     MasterEvent ev{MasterEvent::Kind::bus_error};
     ev.time = now;
+    ev.bus_error = MasterEvent::BusError::tx_dropped;
+    ev.count = tx_.dropped() - last_tx_dropped_;
     ev.text = "CAN transmit queue full: " + std::to_string(tx_.dropped() - last_tx_dropped_) +
               " frame(s) dropped";
     last_tx_dropped_ = tx_.dropped();
@@ -344,7 +356,11 @@ void Master::handle(const CanFrame& f, TimePoint now) {
     ErrorFrameInfo info = decode_error_frame(f);
     MasterEvent ev{MasterEvent::Kind::bus_error};
     ev.time = now;
+    ev.bus_error = MasterEvent::BusError::error_frame;
+    ev.bus = bus_;
     ev.text = "CAN error frame: " + info.describe();
+    const bool to_bus_off =
+        info.changes_state && info.new_state == BusState::bus_off && bus_ != BusState::bus_off;
     if (info.changes_state && info.new_state != bus_) {
       bus_ = info.new_state;
       ev.kind = MasterEvent::Kind::bus_state;
@@ -352,6 +368,7 @@ void Master::handle(const CanFrame& f, TimePoint now) {
       ev.text = std::string("CAN controller ") + to_string(bus_) + " (" + info.describe() + ")";
     }
     emit(std::move(ev));
+    if (to_bus_off) enter_bus_off(now);
     return;
   }
   if (f.extended()) {
@@ -627,7 +644,24 @@ void Master::go_operational(Node& n, TimePoint now) {
   emit(std::move(ev));
 }
 
-void Master::mark_lost(Node& n, TimePoint now) {
+void Master::enter_bus_off(TimePoint now) {
+  ++stats_.bus_offs;
+  stats_.tx_discarded_bus_off += tx_.clear();
+  for (Node& n : nodes_) {
+    switch (n.state) {
+      case NodeState::operational:
+      case NodeState::stopped:
+      case NodeState::identifying:
+      case NodeState::configuring:
+        mark_lost(n, now, "CAN bus-off");
+        break;
+      default:
+        break;
+    }
+  }
+}
+
+void Master::mark_lost(Node& n, TimePoint now, const char* why) {
   n.state = NodeState::lost;
   n.was_lost = true;
   n.tpdo_valid.fill(false);
@@ -638,11 +672,15 @@ void Master::mark_lost(Node& n, TimePoint now) {
   MasterEvent ev{MasterEvent::Kind::node_lost};
   ev.node = n.cfg.id;
   ev.time = now;
-  ev.text =
-      "node " + std::to_string(n.cfg.id) + ": heartbeat lost (no heartbeat for " +
-      std::to_string(
-          std::chrono::duration_cast<std::chrono::milliseconds>(n.heartbeat_timeout).count()) +
-      " ms); inputs invalid";
+  if (why != nullptr) {
+    ev.text = "node " + std::to_string(n.cfg.id) + ": " + why + "; inputs invalid";
+  } else {
+    ev.text =
+        "node " + std::to_string(n.cfg.id) + ": heartbeat lost (no heartbeat for " +
+        std::to_string(
+            std::chrono::duration_cast<std::chrono::milliseconds>(n.heartbeat_timeout).count()) +
+        " ms); inputs invalid";
+  }
   emit(std::move(ev));
 }
 

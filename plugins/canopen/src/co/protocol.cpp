@@ -43,4 +43,14 @@ void put_bits(uint8_t* data, unsigned offset, unsigned bits, uint64_t value) noe
   }
 }
 
+uint16_t sdo_crc16(const std::vector<uint8_t>& data) noexcept {
+  uint16_t crc = 0;
+  for (uint8_t b : data) {
+    crc = static_cast<uint16_t>(crc ^ (uint16_t{b} << 8));
+    for (int i = 0; i < 8; ++i)
+      crc = static_cast<uint16_t>((crc & 0x8000) ? (crc << 1) ^ 0x1021 : crc << 1);
+  }
+  return crc;
+}
+
 }  // namespace krcell::canopen

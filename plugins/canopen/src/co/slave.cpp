@@ -127,6 +127,7 @@ void Slave::handle(const CanFrame& f, TimePoint now) {
     if (state_ == NmtState::stopped) return;
     CanFrame resp;
     if (sdo_.on_request(f, now, resp)) tx_.push(resp);
+    while (sdo_.take_queued(resp)) tx_.push(resp);  // block upload segments
     return;
   }
   if (state_ != NmtState::operational) return;

@@ -74,6 +74,33 @@ std::vector<ScriptStep> parse_script(const std::string& text, const std::string&
     } else if (op == "reboot") {
       need(2);
       s.op = ScriptStep::Op::reboot;
+    } else if (op == "buserror") {
+      need(3);
+      s.op = ScriptStep::Op::bus_error;
+      using E = ErrorFrameInfo;
+      const std::string& k = w[2];
+      if (k == "busoff") {
+        s.error_classes = E::kBusOff;
+      } else if (k == "passive") {
+        s.error_classes = E::kController;
+        s.error_controller = E::kRxPassive | E::kTxPassive;
+      } else if (k == "warning") {
+        s.error_classes = E::kController;
+        s.error_controller = E::kRxWarning | E::kTxWarning;
+      } else if (k == "active") {
+        s.error_classes = E::kController;
+        s.error_controller = E::kBackToActive;
+      } else if (k == "restarted") {
+        s.error_classes = E::kRestarted;
+      } else if (k == "protocol") {
+        s.error_classes = E::kProtocol | E::kBusError;
+      } else if (k == "overflow") {
+        s.error_classes = E::kController;
+        s.error_controller = E::kRxOverflow;
+      } else {
+        throw err("unknown bus error '" + k +
+                  "' (busoff, passive, warning, active, restarted, protocol, overflow)");
+      }
     } else {
       throw err("unknown operation '" + op + "'");
     }
@@ -144,7 +171,17 @@ void Device::poll() {
     slave_.set_heartbeat_enabled(true);
   }
   run_script(clock_.now());
+  const EncoderConfig& enc = cfg_.encoder;
+  if (enc.enabled && enc.transparent && !last_strobe_) {
+    const double t = std::chrono::duration<double>(clock_.now() - started_).count();
+    show_count(static_cast<uint64_t>(std::floor(t * enc.counts_per_second)));
+  }
   slave_.poll();
+}
+
+void Device::show_count(uint64_t count) {
+  const EncoderConfig& enc = cfg_.encoder;
+  for (unsigned i = 0; i < enc.bits; ++i) set_input(enc.first_input + i, (count >> i) & 1u);
 }
 
 void Device::set_input(unsigned bit, bool v) {
@@ -195,7 +232,9 @@ void Device::on_outputs() {
     if (strobe && !last_strobe_) {
       const double t = std::chrono::duration<double>(clock_.now() - started_).count();
       latched_ = static_cast<uint64_t>(std::floor(t * enc.counts_per_second));
-      for (unsigned i = 0; i < enc.bits; ++i) set_input(enc.first_input + i, (latched_ >> i) & 1u);
+      show_count(latched_);
+      if (on_latch_)
+        on_latch_(enc.bits >= 64 ? latched_ : latched_ & ((uint64_t{1} << enc.bits) - 1));
     }
     last_strobe_ = strobe;
   }
@@ -226,6 +265,10 @@ void Device::run_script(TimePoint now) {
       case ScriptStep::Op::reboot:
         slave_.set_heartbeat_enabled(true);
         slave_.reboot();
+        break;
+      case ScriptStep::Op::bus_error:
+        ++bus_errors_sent_;
+        if (inject_) inject_(make_error_frame(s.error_classes, s.error_controller));
         break;
     }
   }

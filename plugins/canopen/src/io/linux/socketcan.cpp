@@ -92,6 +92,45 @@ std::error_code SocketCanChannel::send(const CanFrame& frame) noexcept {
   }
 }
 
+std::error_code SocketCanChannel::set_filters(
+    const std::vector<std::pair<uint32_t, uint32_t>>& id_mask) noexcept {
+  can_filter filters[64];
+  if (id_mask.size() > 64) return std::make_error_code(std::errc::invalid_argument);
+  if (id_mask.empty()) {
+    filters[0].can_id = 0;
+    filters[0].can_mask = 0;  // everything
+  }
+  for (std::size_t i = 0; i < id_mask.size(); ++i) {
+    filters[i].can_id = id_mask[i].first;
+    filters[i].can_mask = id_mask[i].second;
+  }
+  const std::size_t n = id_mask.empty() ? 1 : id_mask.size();
+  if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, filters,
+                   static_cast<socklen_t>(n * sizeof(can_filter))) < 0)
+    return std::error_code(errno, std::system_category());
+  return {};
+}
+
+std::error_code SocketCanChannel::set_receive_buffer(int bytes) noexcept {
+  if (::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &bytes, sizeof bytes) < 0)
+    return std::error_code(errno, std::system_category());
+  return {};
+}
+
+std::error_code SocketCanChannel::inject_error(const CanFrame& error_frame) noexcept {
+  can_frame cf{};
+  cf.can_id = CAN_ERR_FLAG | (error_frame.id & CAN_ERR_MASK);
+  cf.can_dlc = CAN_ERR_DLC;
+  std::memcpy(cf.data, error_frame.data.data(), CAN_ERR_DLC);
+  for (;;) {
+    const ssize_t n = ::write(fd_, &cf, sizeof cf);
+    if (n == static_cast<ssize_t>(sizeof cf)) return {};
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return std::error_code(errno, std::system_category());
+    return std::make_error_code(std::errc::io_error);
+  }
+}
+
 bool SocketCanChannel::receive(CanFrame& frame, std::error_code& ec) noexcept {
   ec.clear();
   can_frame cf{};

@@ -47,14 +47,18 @@ class TxQueue {
   /// Send queued frames until the queue is empty or the channel pushes back. Returns the first
   /// hard channel error (the failed frame is discarded), else {}.
   std::error_code flush(Channel& ch) noexcept;
+  /// Discards every queued frame (bus-off: nothing can be sent). Returns how many; they are
+  /// counted in discarded(), not in dropped().
+  std::size_t clear() noexcept;
   std::size_t size() const noexcept { return size_; }
   uint64_t dropped() const noexcept { return dropped_; }
   uint64_t deferred() const noexcept { return deferred_; }
+  uint64_t discarded() const noexcept { return discarded_; }
 
  private:
   std::array<CanFrame, kCapacity> ring_{};
   std::size_t head_ = 0, size_ = 0;
-  uint64_t dropped_ = 0, deferred_ = 0;
+  uint64_t dropped_ = 0, deferred_ = 0, discarded_ = 0;
 };
 
 }  // namespace krcell::canopen

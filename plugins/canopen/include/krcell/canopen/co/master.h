@@ -11,6 +11,11 @@
 // boot writes, in this order) -> NMT start -> operational, heartbeat consumer armed.
 // A heartbeat timeout marks the node lost (event, its TPDO data invalid, its RPDOs no longer
 // sent); a boot-up message from a lost or running node restarts the boot sequence.
+// Bus-off (error frame): every node that is not waiting for its boot-up is marked lost at once
+// (node_lost events), and nothing is transmitted while the controller is bus-off (queued frames
+// are discarded, no SYNC, no PDO). When the controller is back (restarted / error-active), the
+// heartbeats of the lost nodes come back and each gets an NMT reset communication, boots and is
+// reconfigured: recovery is automatic.
 #pragma once
 
 #include <array>
@@ -98,6 +103,14 @@ struct MasterEvent {
     bus_state,         ///< controller state change from an error frame
     bus_error,         ///< other error frame, channel error, RX overflow or TX drop
   };
+  /// What a bus_error is about (bus_state events: error_frame).
+  enum class BusError : uint8_t {
+    none,
+    error_frame,  ///< an error frame that did not change the controller state (bus problem)
+    rx_overflow,  ///< frames lost before they were read (count = how many)
+    tx_dropped,   ///< frames dropped because the transmit queue was full (count)
+    channel,      ///< send or receive failed (ec set)
+  };
   Kind kind;
   uint8_t node = 0;
   TimePoint time{0};
@@ -105,7 +118,9 @@ struct MasterEvent {
   uint16_t emcy_code = 0;
   uint8_t error_register = 0;
   std::array<uint8_t, 5> mfr{};
-  BusState bus = BusState::active;
+  BusState bus = BusState::active;  ///< bus_state: the new state
+  BusError bus_error = BusError::none;
+  uint64_t count = 0;  ///< rx_overflow / tx_dropped: frames lost
   std::string text;
 };
 
@@ -119,6 +134,8 @@ struct MasterStats {
   uint64_t unknown_frames = 0;    ///< COB-ID not used by any configured node
   uint64_t malformed_frames = 0;  ///< known COB-ID, wrong length / RTR / extended
   uint64_t error_frames = 0;
+  uint64_t bus_offs = 0;              ///< transitions into bus-off
+  uint64_t tx_discarded_bus_off = 0;  ///< frames not sent because the controller was bus-off
 };
 
 class Master {
@@ -136,9 +153,15 @@ class Master {
   void nmt(NmtCommand cmd, uint8_t node);
 
   /// Asynchronous SDO access to a configured node (results from poll()).
-  void sdo_read(uint8_t node, uint16_t index, uint8_t sub, SdoCallback cb);
+  /// `block`: SDO block transfer (falls back to segmented if the node refuses it).
+  void sdo_read(uint8_t node, uint16_t index, uint8_t sub, SdoCallback cb, bool block = false);
   void sdo_write(uint8_t node, uint16_t index, uint8_t sub, std::vector<uint8_t> data,
-                 SdoCallback cb);
+                 SdoCallback cb, bool block = false);
+  /// The SDO client of a configured node (block statistics, block size), or nullptr.
+  SdoClient* sdo_client(uint8_t node) noexcept {
+    Node* n = find(node);
+    return n ? n->sdo.get() : nullptr;
+  }
 
   /// Latest payload of TPDO `n` (0..3) of `node`. Returns false when the node is not
   /// operational or nothing was received since it became operational (inputs invalid).
@@ -207,7 +230,8 @@ class Master {
   void next_write(Node& n);
   void boot_failed(Node& n, const std::string& what, std::error_code ec);
   void go_operational(Node& n, TimePoint now);
-  void mark_lost(Node& n, TimePoint now);
+  void mark_lost(Node& n, TimePoint now, const char* why = nullptr);
+  void enter_bus_off(TimePoint now);
   void send_rpdo(Node& n, int p, TimePoint now);
   void run_sync(TimePoint now);
   void run_event_rpdos(TimePoint now);

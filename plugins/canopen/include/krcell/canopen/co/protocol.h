@@ -69,4 +69,8 @@ unsigned mapped_bits(const std::vector<PdoMapEntry>& map) noexcept;
 uint64_t get_bits(const uint8_t* data, unsigned offset, unsigned bits) noexcept;
 void put_bits(uint8_t* data, unsigned offset, unsigned bits, uint64_t value) noexcept;
 
+/// CRC of SDO block transfers (CiA 301): CRC-16-CCITT, polynomial x^16 + x^12 + x^5 + 1
+/// (0x1021), initial value 0, no reflection. sdo_crc16("123456789") == 0x31C3.
+uint16_t sdo_crc16(const std::vector<uint8_t>& data) noexcept;
+
 }  // namespace krcell::canopen

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -18,14 +19,30 @@ struct EncoderConfig {
   unsigned first_input = 8;    ///< first digital input bit (0-based) receiving the count
   unsigned bits = 16;          ///< width of the latched count
   double counts_per_second = 1000.0;
+  /// false: the inputs change only at a latch (they always hold a latched value).
+  /// true: a transparent latch - while the strobe is low the inputs follow the running count
+  /// (updated every poll), a rising edge freezes them until the strobe falls. Reading them
+  /// without the strobe protocol gives values that were never latched.
+  bool transparent = false;
 };
 
 /// One scripted action, `at` relative to start().
 struct ScriptStep {
   Duration at{0};
-  enum class Op { input, analog, emcy, heartbeat, garbage, loopback, reboot } op = Op::input;
-  unsigned channel = 0;  ///< input bit / analog channel (0-based)
-  int64_t value = 0;     ///< bit value, raw int16, EMCY code, on/off, frame count
+  enum class Op {
+    input,
+    analog,
+    emcy,
+    heartbeat,
+    garbage,
+    loopback,
+    reboot,
+    bus_error
+  } op = Op::input;
+  unsigned channel = 0;          ///< input bit / analog channel (0-based)
+  int64_t value = 0;             ///< bit value, raw int16, EMCY code, on/off, frame count
+  uint32_t error_classes = 0;    ///< bus_error: ErrorFrameInfo classes
+  uint8_t error_controller = 0;  ///< bus_error: controller detail byte
   uint8_t error_register = 0x01;
 };
 
@@ -37,6 +54,10 @@ struct ScriptStep {
 ///   500 garbage 50      send 50 malformed/unknown frames
 ///   600 loopback off    stop copying outputs to inputs (on: resume)
 ///   700 reboot          reset communication and send a boot-up message
+///   800 buserror busoff an error frame as the CAN controller would report it, through the
+///                       device's error injector (set_error_injector); kinds: busoff,
+///                       passive, warning, active (back to error-active), restarted,
+///                       protocol (a bus error that does not change the state), overflow
 /// Throws std::runtime_error "<origin>:<line>: <problem>".
 std::vector<ScriptStep> parse_script(const std::string& text, const std::string& origin);
 
@@ -73,8 +94,14 @@ class Device {
   void set_analog_input(unsigned ch, int16_t raw);
   int16_t analog_output(unsigned ch) const;
   uint64_t latched_count() const noexcept { return latched_; }
+  /// Called with every latched count (masked to the encoder width), e.g. to log them.
+  void set_latch_handler(std::function<void(uint64_t)> f) { on_latch_ = std::move(f); }
 
   void send_garbage(unsigned frames);
+  /// Where `buserror` script steps go: VirtualBus::inject_error on the virtual bus,
+  /// SocketCanChannel::inject_error on vcan. Without one, bus_error steps are counted only.
+  void set_error_injector(std::function<void(const CanFrame&)> f) { inject_ = std::move(f); }
+  uint64_t bus_errors_sent() const noexcept { return bus_errors_sent_; }
   void set_loopback(bool on) noexcept { cfg_.loopback = on; }
 
  private:
@@ -92,6 +119,10 @@ class Device {
   uint64_t latched_ = 0;
   uint32_t rng_;
   Deadline heartbeat_pause_;
+  std::function<void(const CanFrame&)> inject_;
+  std::function<void(uint64_t)> on_latch_;
+  void show_count(uint64_t count);
+  uint64_t bus_errors_sent_ = 0;
 };
 
 }  // namespace krcell::canopen::sim

@@ -10,6 +10,8 @@
 #include <memory>
 #include <string>
 #include <system_error>
+#include <utility>
+#include <vector>
 
 #include "krcell/canopen/io/channel.h"
 
@@ -31,7 +33,17 @@ class SocketCanChannel final : public Channel {
   std::error_code send(const CanFrame& frame) noexcept override;
   bool receive(CanFrame& frame, std::error_code& ec) noexcept override;
   ChannelStats stats() const noexcept override;
+  /// Writes an error frame (CAN_ERR_FLAG | classes) as if the controller had reported it. Only
+  /// for fault injection on vcan (a real controller's error frames come from its driver); the
+  /// other sockets on the interface receive it. Not counted in tx_frames.
+  std::error_code inject_error(const CanFrame& error_frame) noexcept;
   int native_handle() const noexcept override { return fd_; }
+  /// Kernel receive filter (CAN_RAW_FILTER): only frames with (id & mask) == (filter & mask)
+  /// for some pair are delivered (error frames are unaffected). An empty list restores
+  /// "receive everything". Use it for simulated devices on a busy bus.
+  std::error_code set_filters(const std::vector<std::pair<uint32_t, uint32_t>>& id_mask) noexcept;
+  /// Size of the kernel receive buffer (SO_RCVBUF), for many frames per poll.
+  std::error_code set_receive_buffer(int bytes) noexcept;
   const std::string& interface_name() const noexcept { return ifname_; }
 
   /// True when this kernel offers AF_CAN/CAN_RAW sockets at all.
