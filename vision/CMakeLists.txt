@@ -18,15 +18,22 @@ add_library(krcell_vision STATIC
   tracker.cpp
   annotate.cpp
   config.cpp
+  config_dat.cpp
+  source.cpp
+  calibration_service.cpp
   cli.cpp
   synth/render.cpp  # synthetic renderer: tests, benchmarks, `krcell-vision render`
+  synth/drift.cpp   # drifting-workpiece sequence with ground truth
 )
 target_include_directories(krcell_vision PUBLIC ${KRCELL_SOURCE_DIR})
 target_link_libraries(krcell_vision
-  PUBLIC krcell_motion krcell_system Eigen3::Eigen ${OpenCV_LIBS} apriltag::apriltag
+  PUBLIC krcell_motion krcell_system krcell_vm Eigen3::Eigen ${OpenCV_LIBS} apriltag::apriltag
   PRIVATE apriltag::apriltag-utils yaml-cpp CLI11::CLI11 krcell_warnings)
 target_include_directories(krcell_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 # Standalone driver for the CLI entry points (the lead wires them into `krcell`).
 add_executable(krcell-vision main.cpp)
 target_link_libraries(krcell-vision PRIVATE krcell_vision krcell_warnings)
+
+# The I/O plugin adapter (krcell_plugin_vision.so).
+add_subdirectory(plugin)

@@ -252,7 +252,8 @@ BaseCalibrationResult calibrate_base(const CameraModel& camera, const Board& boa
   return res;
 }
 
-std::string base_result_to_json(const BaseCalibrationResult& r, int base_index) {
+std::string base_result_to_json(const BaseCalibrationResult& r, int base_index,
+                                const std::function<void(system::JsonWriter&)>& extra) {
   JsonWriter j;
   j.begin_object();
   if (base_index > 0) j.field("base", base_index);
@@ -286,12 +287,7 @@ std::string base_result_to_json(const BaseCalibrationResult& r, int base_index) 
     j.end_object();
   }
   j.end_array();
-  if (base_index > 0) {
-    j.field("persisted", false);
-    j.field("missing", std::string("writing BASE_DATA[") + std::to_string(base_index) +
-                           "] into $CONFIG.DAT needs the data-list runtime, which does not "
-                           "exist yet; result reported only");
-  }
+  if (extra) extra(j);
   j.end_object();
   return j.str();
 }

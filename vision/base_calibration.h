@@ -8,10 +8,12 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "motion/frame.h"
+#include "system/json.h"
 #include "vision/board.h"
 #include "vision/camera.h"
 #include "vision/detector.h"
@@ -75,7 +77,9 @@ BaseCalibrationResult calibrate_base(const CameraModel& camera, const Board& boa
                                      const std::vector<CalibrationView>& views,
                                      const QualityLimits& limits);
 
-/// JSON report. base_index > 0 adds the target BASE_DATA index and the persistence note.
-std::string base_result_to_json(const BaseCalibrationResult& r, int base_index = 0);
+/// JSON report. base_index > 0 adds the target BASE_DATA index; `extra` appends fields to the
+/// top-level object (persistence: CalibrationService).
+std::string base_result_to_json(const BaseCalibrationResult& r, int base_index = 0,
+                                const std::function<void(system::JsonWriter&)>& extra = {});
 
 }  // namespace krcell::vision

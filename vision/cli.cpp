@@ -13,6 +13,7 @@
 #include "motion/frame.h"
 #include "vision/annotate.h"
 #include "vision/base_calibration.h"
+#include "vision/calibration_service.h"
 #include "vision/camera_calibration.h"
 #include "vision/config.h"
 #include "vision/detector.h"
@@ -20,6 +21,8 @@
 #include "vision/handeye.h"
 #include "vision/json.h"
 #include "vision/pose.h"
+#include "vision/source.h"
+#include "vision/synth/drift.h"
 #include "vision/synth/render.h"
 #include "vision/tracker.h"
 
@@ -283,60 +286,67 @@ int camera_handeye_main(int argc, char** argv) {
 int calibrate_main(int argc, char** argv) {
   CLI::App app{
       "Base calibration: estimate BASE_DATA[N] from tag board images with the camera "
-      "placement of the cell config; prints a JSON report (frame, quality, decision).",
+      "placement of the cell config and, when the quality passes the base's limits, write it "
+      "into BASE_DATA[N] of the cell's $CONFIG.DAT (robot_dir or vision.config_dat). Prints a "
+      "JSON report (frame, quality, decision, persistence).",
       "krcell calibrate"};
   std::string config_file, annotate;
   int base = 0;
+  bool no_persist = false, from_source = false;
   std::vector<std::string> images;
   app.add_option("--config", config_file, "cell or vision config (YAML)")->required();
   app.add_option("--base", base, "BASE_DATA index 1..32")->required();
-  app.add_option("images", images, "image files")->required();
+  auto* imgs = app.add_option("images", images, "image files");
+  auto* cam = app.add_flag("--camera", from_source,
+                           "grab the images from the configured vision.source (camera, video or "
+                           "sequence) instead of files");
+  imgs->excludes(cam);
+  app.add_flag("--no-persist", no_persist, "report only; never write $CONFIG.DAT");
   app.add_option("--annotate", annotate,
                  "annotated image to write (default: calibrate-base-N.png next to the first "
-                 "image; 'none' to skip)");
+                 "image, or in the current directory with --camera; 'none' to skip)");
   if (int r = parse(app, argc, argv); r >= 0) return done_parse(r);
+  if (images.empty() && !from_source) {
+    std::cerr << "error " << static_cast<int>(VisionErrc::kUsage)
+              << ": give IMAGES... or --camera\nrun with --help for usage\n";
+    return kExitUsage;
+  }
   return guarded([&] {
-    const VisionConfig cfg = VisionConfig::load(config_file);
-    const BaseConfig* bc = cfg.find_base(base);
-    if (!bc) {
-      throw VisionError(VisionErrc::kConfigInvalid, config_file,
-                        "no 'bases' entry for base " + std::to_string(base));
-    }
-    if (!cfg.has_placement) {
-      throw VisionError(VisionErrc::kConfigInvalid, config_file,
-                        "vision: 'placement' (camera pose in $WORLD) is required for a base "
-                        "calibration");
-    }
-    DetectorConfig dc = cfg.detector;
-    dc.family = bc->board.family;
-    TagDetector det(dc);
-    std::vector<CalibrationView> views;
-    std::vector<cv::Mat> imgs;
-    for (const auto& path : images) {
-      imgs.push_back(load_grey_image(path));
-      check_size(cfg.camera, imgs.back(), path);
-      views.push_back({path, cfg.T_world_cam, det.detect(imgs.back())});
-    }
-    const auto res = calibrate_base(cfg.camera, bc->board, views, bc->limits);
-    std::cout << base_result_to_json(res, base);
-    if (annotate != "none") {
+    CalibrationService svc(VisionConfig::load(config_file));
+    svc.set_persist(!no_persist);
+    const CalibrationOutcome o =
+        from_source ? svc.calibrate_base(base) : svc.calibrate_base(base, images);
+    std::cout << o.report_json << "\n";
+    if (annotate != "none" && svc.last_view() && !svc.last_image().empty()) {
       std::string out = annotate;
       if (out.empty()) {
-        out = (std::filesystem::path(images[0]).parent_path() /
-               ("calibrate-base-" + std::to_string(base) + ".png"))
-                  .string();
+        const std::string name = "calibrate-base-" + std::to_string(base) + ".png";
+        out = images.empty() ? name
+                             : (std::filesystem::path(images[0]).parent_path() / name).string();
       }
-      if (!cv::imwrite(out,
-                       annotate_calibration(imgs[0], cfg.camera, bc->board, views[0], 0, res))) {
+      const BaseConfig* bc = svc.config().find_base(base);
+      if (!cv::imwrite(out, annotate_calibration(svc.last_image(), svc.config().camera, bc->board,
+                                                 *svc.last_view(), 0, o.result))) {
         throw VisionError(VisionErrc::kConfigInvalid, out, "cannot write annotated image");
       }
       std::cerr << "annotated image: " << out << "\n";
     }
-    if (!res.accepted) {
-      report(VisionError(res.error, images[0], "base " + std::to_string(base) + " " + res.reason));
-      return kExitFailed;
+    if (o.persisted) {
+      std::cerr << o.write->file.string() << ":" << o.write->line << ": BASE_DATA[" << base
+                << "]=" << o.write->new_value << (o.write->changed ? "" : " (unchanged)") << "\n";
     }
-    return kExitOk;
+    if (o.ok()) return kExitOk;
+    std::cerr << o.message << "\n";
+    // Rejected calibrations and failed detections are "ran but failed"; bad input/config errors.
+    switch (static_cast<VisionErrc>(o.status)) {
+      case VisionErrc::kNoTags:
+      case VisionErrc::kNoBoardTags:
+      case VisionErrc::kCalibrationRejected:
+      case VisionErrc::kPoseFailed:
+        return kExitFailed;
+      default:
+        return kExitError;
+    }
   });
 }
 
@@ -345,18 +355,27 @@ int vision_track_main(int argc, char** argv) {
       "Track the tracking base's board through a recorded sequence; prints one line "
       "per frame: time, valid, offset (mm, reference base frame), analog values.",
       "krcell vision track"};
-  std::string config_file, sequence, video, format = "csv";
+  std::string config_file, sequence, video, camera, format = "csv";
   double fps = 30;
+  int max_frames = 0;
   app.add_option("--config", config_file, "cell or vision config (YAML)")->required();
   auto* seq = app.add_option("--sequence", sequence, "folder with images and timestamps.txt");
   auto* vid = app.add_option("--video", video, "video file");
+  auto* cam = app.add_option("--camera", camera, "live V4L2 camera: /dev/videoN or N");
   seq->excludes(vid);
+  cam->excludes(seq);
+  cam->excludes(vid);
   app.add_option("--fps", fps, "frame rate when the folder has no timestamps.txt");
+  app.add_option("--frames", max_frames, "stop after N frames (0: all; a camera needs N > 0)");
   app.add_option("--format", format, "csv or json")->check(CLI::IsMember({"csv", "json"}));
   if (int r = parse(app, argc, argv); r >= 0) return done_parse(r);
   return guarded([&] {
-    if (sequence.empty() == video.empty()) {
-      throw VisionError(VisionErrc::kUsage, "<args>", "give --sequence DIR or --video FILE");
+    if (sequence.empty() + video.empty() + camera.empty() != 2) {
+      throw VisionError(VisionErrc::kUsage, "<args>",
+                        "give --sequence DIR, --video FILE or --camera DEV");
+    }
+    if (!camera.empty() && max_frames <= 0) {
+      throw VisionError(VisionErrc::kUsage, "<args>", "--camera needs --frames N");
     }
     const VisionConfig cfg = VisionConfig::load(config_file);
     const BaseConfig* bc = cfg.find_base(cfg.tracking.base);
@@ -396,15 +415,20 @@ int vision_track_main(int argc, char** argv) {
       }
     };
     if (format == "csv") std::printf("t_s,valid,dx_mm,dy_mm,dz_mm,an1,an2,an3\n");
+    std::unique_ptr<FrameSource> src;
     if (!sequence.empty()) {
-      for (const auto& f : read_sequence(sequence, fps)) {
-        emit(tracker.update(load_grey_image(f.path), f.t_s));
-      }
+      src = std::make_unique<SequenceSource>(sequence, fps);
+    } else if (!video.empty()) {
+      src = CaptureSource::open_file(video);
     } else {
-      VideoSequence vs(video);
-      cv::Mat img;
-      double t;
-      while (vs.next(img, t)) emit(tracker.update(img, t));
+      src = CaptureSource::open_camera(camera, cfg.camera.image_size.width,
+                                       cfg.camera.image_size.height, 0);
+    }
+    cv::Mat img;
+    double t = 0;
+    while ((max_frames <= 0 || total < max_frames) && src->next(img, t)) {
+      check_size(cfg.camera, img, src->describe());
+      emit(tracker.update(img, t));
     }
     j.end_array();
     if (format == "json") std::cout << j.str() << "\n";
@@ -423,7 +447,26 @@ int vision_render_main(int argc, char** argv) {
   app.add_option("--out", out, "output folder")->required();
   app.add_option("--images", n_images, "board images")->capture_default_str();
   app.add_option("--frames", n_seq, "tracking frames")->capture_default_str();
+  bool drift = false;
+  synth::DriftSpec ds;
+  app.add_flag("--drift", drift,
+               "write the drifting-workpiece set instead (vision/synth/drift.h): seq/, "
+               "truth.csv, cell.yaml with a vision plugin entry, R1/System/$CONFIG.DAT");
+  app.add_option("--fps", ds.fps, "drift: frame rate")->capture_default_str();
+  app.add_option("--duration", ds.duration_s, "drift: seconds")->capture_default_str();
+  app.add_option("--latency-ms", ds.latency_ms, "drift: plugin latency_ms in cell.yaml")
+      ->capture_default_str();
+  app.add_option("--lost-from", ds.lost_from_s, "drift: board covered from (s)");
+  app.add_option("--lost-to", ds.lost_to_s, "drift: board covered until (s)");
   if (int r = parse(app, argc, argv); r >= 0) return done_parse(r);
+  if (drift) {
+    return guarded([&] {
+      synth::write_drift_sequence(out, ds);
+      std::cout << "wrote drifting-workpiece set (" << synth::drift_frame_count(ds)
+                << " frames) to " << out << "\n";
+      return kExitOk;
+    });
+  }
   return guarded([&] {
     namespace fs = std::filesystem;
     fs::create_directories(fs::path(out) / "seq");
@@ -433,7 +476,19 @@ int vision_render_main(int argc, char** argv) {
     const motion::Frame base_world{40, -25, 0, 15, 0, 0};
     const Board board = Board::grid(2, 2, 100, 250, 0);
     std::ofstream cell((fs::path(out) / "cell.yaml").string());
-    cell << "# synthetic demo cell (krcell-vision render)\nvision:\n  camera: camera.yaml\n"
+    fs::create_directories(fs::path(out) / "R1" / "System");
+    {
+      std::ofstream dat((fs::path(out) / "R1" / "System" / "$CONFIG.DAT").string(),
+                        std::ios::binary);
+      dat << "DEFDAT $CONFIG PUBLIC\n; demo data list (krcell-vision render)\n"
+             "DECL FRAME BASE_DATA[32]\n";
+      for (int i = 1; i <= 4; ++i) {
+        dat << "BASE_DATA[" << i << "]={X 0.0,Y 0.0,Z 0.0,A 0.0,B 0.0,C 0.0}\n";
+      }
+      dat << "ENDDAT\n";
+    }
+    cell << "# synthetic demo cell (krcell-vision render)\nrobot_dir: R1\n"
+            "vision:\n  camera: camera.yaml\n"
             "  detector: {family: tag36h11, decimate: 2, sigma: 0, threads: 1}\n"
             "  placement: {mode: fixed, pose: {x: 0, y: 0, z: 1000, a: 0, b: 0, c: 180}}\n"
             "  bases:\n    - base: 1\n      board:\n        family: tag36h11\n        tags:\n";

@@ -18,7 +18,8 @@ int camera_calibrate_main(int argc, char** argv);
 int camera_handeye_main(int argc, char** argv);
 /// krcell calibrate --config CELL --base N IMAGES... [--annotate FILE]
 int calibrate_main(int argc, char** argv);
-/// krcell vision track --config CELL (--sequence DIR | --video FILE) [--format csv|json]
+/// krcell vision track --config CELL (--sequence DIR | --video FILE | --camera DEV --frames N)
+///     [--format csv|json]
 int vision_track_main(int argc, char** argv);
 /// krcell-vision render --out DIR: writes a synthetic demo set (camera file, cell config, board
 /// images, a tracking sequence) with exact ground truth (driver and tests only).

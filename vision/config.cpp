@@ -79,6 +79,42 @@ QualityLimits limits_from_yaml(const YAML::Node& node, const std::string& file) 
   return l;
 }
 
+SourceConfig source_from_yaml(const YAML::Node& s, const std::string& path,
+                              const std::string& dir) {
+  namespace fs = std::filesystem;
+  auto resolve = [&](const std::string& p) {
+    const fs::path q = p;
+    return (q.is_relative() ? fs::path(dir) / q : q).lexically_normal().string();
+  };
+  SourceConfig c;
+  if (!s.IsMap()) fail(s, path, "'source' must be a map");
+  check_keys(s, path,
+             {"sequence", "video", "camera", "fps", "width", "height", "calibration_frames"});
+  int kinds = 0;
+  for (const char* k : {"sequence", "video", "camera"}) {
+    if (s[k]) ++kinds;
+  }
+  if (kinds != 1) fail(s, path, "source: give exactly one of sequence, video, camera");
+  if (s["sequence"]) {
+    c.kind = SourceConfig::Kind::kSequence;
+    c.path = resolve(s["sequence"].as<std::string>());
+  } else if (s["video"]) {
+    c.kind = SourceConfig::Kind::kVideo;
+    c.path = resolve(s["video"].as<std::string>());
+  } else {
+    c.kind = SourceConfig::Kind::kCamera;
+    c.path = s["camera"].as<std::string>();
+  }
+  get(s, "fps", path, c.fps);
+  get(s, "width", path, c.width);
+  get(s, "height", path, c.height);
+  get(s, "calibration_frames", path, c.calibration_frames);
+  if (!(c.fps > 0) || c.width < 0 || c.height < 0 || c.calibration_frames < 1) {
+    fail(s, path, "source: fps > 0, width/height >= 0, calibration_frames >= 1 required");
+  }
+  return c;
+}
+
 const BaseConfig* VisionConfig::find_base(int n) const {
   for (const auto& b : bases) {
     if (b.base == n) return &b;
@@ -95,15 +131,35 @@ VisionConfig VisionConfig::load(const std::string& path) {
   } catch (const YAML::ParserException& e) {
     throw VisionError(VisionErrc::kConfigInvalid, path, e.mark.line + 1, e.mark.column + 1, e.msg);
   }
+  return from_yaml(root, path, std::filesystem::path(path).parent_path().string());
+}
+
+VisionConfig VisionConfig::from_yaml(const YAML::Node& root, const std::string& path,
+                                     const std::string& dir) {
+  if (!root.IsMap()) fail(root, path, "configuration must be a map");
+  std::string robot_dir;
+  get(root, "robot_dir", path, robot_dir);
+  if (root["vision"]) return from_section(root["vision"], path, dir, robot_dir);
+  // A vision file of its own: the vision keys at the top level (robot_dir allowed beside them).
+  YAML::Node v = YAML::Clone(root);
+  v.remove("robot_dir");
+  return from_section(v, path, dir, robot_dir);
+}
+
+VisionConfig VisionConfig::from_section(const YAML::Node& v, const std::string& path,
+                                        const std::string& dir, const std::string& robot_dir) {
+  namespace fs = std::filesystem;
+  auto resolve = [&](const std::string& p) {
+    const fs::path q = p;
+    return (q.is_relative() ? fs::path(dir) / q : q).lexically_normal().string();
+  };
   VisionConfig c;
   c.file = path;
-  YAML::Node v = root["vision"] ? root["vision"] : root;
   if (!v.IsMap()) fail(v, path, "vision configuration must be a map");
-  check_keys(v, path, {"camera", "detector", "placement", "bases", "tracking"});
+  check_keys(v, path,
+             {"camera", "detector", "placement", "bases", "tracking", "source", "config_dat"});
   if (!v["camera"]) fail(v, path, "vision: 'camera' (calibration file) is required");
-  std::filesystem::path cam = v["camera"].as<std::string>();
-  if (cam.is_relative()) cam = std::filesystem::path(path).parent_path() / cam;
-  c.camera_file = cam.string();
+  c.camera_file = resolve(v["camera"].as<std::string>());
   c.camera = CameraModel::load(c.camera_file);
   c.detector = detector_from_yaml(v["detector"], path);
   if (const YAML::Node p = v["placement"]) {
@@ -136,6 +192,15 @@ VisionConfig VisionConfig::load(const std::string& path) {
     get(t, "latency_ms", path, c.tracking.latency_ms);
     get(t, "max_gap_s", path, c.tracking.max_gap_s);
     if (!(c.tracking.full_scale_mm > 0)) fail(t, path, "full_scale_mm must be > 0");
+  }
+  if (const YAML::Node s = v["source"]) c.source = source_from_yaml(s, path, dir);
+  if (const YAML::Node d = v["config_dat"]) {
+    c.config_dat = resolve(d.as<std::string>());
+  } else if (!robot_dir.empty()) {
+    const fs::path rd = resolve(robot_dir);
+    const fs::path sys = rd / "System" / "$CONFIG.DAT";
+    const fs::path flat = rd / "$CONFIG.DAT";
+    c.config_dat = (!fs::exists(sys) && fs::exists(flat) ? flat : sys).string();
   }
   return c;
 }

@@ -12,6 +12,9 @@
 //         limits: {max_rms_px: 1.0, outlier_px: 2.0, min_tags: 1,
 //                  max_position_sigma_mm: 1.0, max_rotation_sigma_deg: 0.2}
 //     tracking: {base: 1, full_scale_mm: 10, latency_ms: 0, max_gap_s: 0.5}
+//     source: {sequence: seq/}                # or {video: FILE} or {camera: /dev/video0}
+//     config_dat: R1/System/$CONFIG.DAT      # optional; default from the cell's robot_dir
+//   robot_dir: demo/R1                       # top level of the cell file: the robot's KRL tree
 #pragma once
 
 #include <Eigen/Geometry>
@@ -42,6 +45,17 @@ struct TrackingSettings {
   double max_gap_s = 0.5;     // longer without detection: invalid
 };
 
+/// Where images come from when the controller (not the command line) asks for them.
+struct SourceConfig {
+  enum class Kind { kNone, kSequence, kVideo, kCamera };
+  Kind kind = Kind::kNone;
+  std::string path;            // folder / video file (absolute or relative to the config) /
+                               // camera device (/dev/videoN, or a number N for /dev/videoN)
+  double fps = 30;             // sequence folder without timestamps.txt; camera request
+  int width = 0, height = 0;   // camera request (0: the camera model's image size)
+  int calibration_frames = 1;  // frames grabbed per base calibration
+};
+
 struct VisionConfig {
   std::string file;
   std::string camera_file;
@@ -52,12 +66,28 @@ struct VisionConfig {
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
   std::vector<BaseConfig> bases;
   TrackingSettings tracking;
+  SourceConfig source;
+  /// The cell's $CONFIG.DAT for BASE_DATA[n]: `vision.config_dat`, else from the top-level
+  /// `robot_dir` of the cell file (<robot_dir>/System/$CONFIG.DAT if it exists, else
+  /// <robot_dir>/$CONFIG.DAT if it exists, else the System path). Empty: neither key given.
+  std::string config_dat;
 
   const BaseConfig* find_base(int n) const;
   /// Throws VisionError 9605 (with YAML line/column) or 9603 for the camera file.
   static VisionConfig load(const std::string& path);
+  /// From a parsed document: `root` is the whole file (a cell file with a `vision:` section, or
+  /// a vision file); relative paths resolve against `dir`; `file` names it in diagnostics.
+  static VisionConfig from_yaml(const YAML::Node& root, const std::string& file,
+                                const std::string& dir);
+  /// `node` is the vision section itself (plugin params); robot_dir as given (may be empty).
+  static VisionConfig from_section(const YAML::Node& node, const std::string& file,
+                                   const std::string& dir, const std::string& robot_dir);
 };
 
+/// `source:` map ({sequence: DIR} | {video: FILE} | {camera: DEV}, fps, width, height,
+/// calibration_frames); relative paths against `dir`. Throws VisionError 9605.
+SourceConfig source_from_yaml(const YAML::Node& node, const std::string& file,
+                              const std::string& dir);
 DetectorConfig detector_from_yaml(const YAML::Node& node, const std::string& file);
 QualityLimits limits_from_yaml(const YAML::Node& node, const std::string& file);
 

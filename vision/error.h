@@ -25,6 +25,12 @@ enum class VisionErrc : int {
   kSequenceInvalid = 9612,      // tracking sequence folder / timestamps / video unreadable
   kImageSizeMismatch = 9613,    // image size differs from the camera calibration's size
   kUsage = 9614,                // command line usage error
+  kConfigDatUnreadable = 9615,  // the cell's $CONFIG.DAT missing / unreadable / not configured
+  kBaseDataInvalid = 9616,      // BASE_DATA not declared, index out of range, not persistable
+  kBaseDataWriteFailed = 9617,  // the atomic write of $CONFIG.DAT failed (file unchanged)
+  kCameraUnavailable = 9618,    // live camera device missing or cannot be opened / read
+  kNoImageSource = 9619,        // calibration requested without images or a configured source
+  kBusy = 9620,                 // a calibration is already running (CalibrationService)
 };
 
 /// Exception thrown at the edges (loading files, CLI). Hot paths return status values instead.

@@ -4,4 +4,7 @@ if(NOT TARGET krcell_vision)
   return()
 endif()
 add_executable(bench_vision bench_vision.cpp)
-target_link_libraries(bench_vision PRIVATE krcell_vision benchmark::benchmark krcell_warnings)
+target_link_libraries(bench_vision PRIVATE krcell_vision krcell_plugin_vision_static yaml-cpp
+                      benchmark::benchmark krcell_warnings)
+target_compile_definitions(bench_vision PRIVATE
+  KRCELL_KRL_SYSTEM_DIR="${KRCELL_SOURCE_DIR}/controller/krl-system")

@@ -2,13 +2,21 @@
 #include <apriltag/apriltag.h>
 #include <apriltag/tag36h11.h>
 #include <benchmark/benchmark.h>
+#include <yaml-cpp/yaml.h>
 
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 #include <opencv2/imgproc.hpp>
 
 #include "motion/frame.h"
 #include "vision/base_calibration.h"
+#include "vision/config_dat.h"
 #include "vision/detector.h"
+#include "vision/plugin/vision_plugin.h"
 #include "vision/pose.h"
+#include "vision/synth/drift.h"
 #include "vision/synth/render.h"
 #include "vision/tracker.h"
 
@@ -122,6 +130,70 @@ void BM_TrackFrame(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_TrackFrame)->Unit(benchmark::kMillisecond);
+
+// Persisting a calibration: BASE_DATA[9] of a copy of the shipped $CONFIG.DAT (scan, replace
+// one value, atomic write with fsync of file and directory; alternating values so every
+// iteration writes).
+void BM_WriteBaseData(benchmark::State& state) {
+  namespace fs = std::filesystem;
+  const fs::path dir =
+      fs::temp_directory_path() / ("krcell_bench_dat_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / "$CONFIG.DAT";
+  fs::copy_file(fs::path(KRCELL_KRL_SYSTEM_DIR) / "$CONFIG.DAT", file,
+                fs::copy_options::overwrite_existing);
+  int i = 0;
+  for (auto _ : state) {
+    const auto w = write_base_data(file, 9, {100.0 + (i++ % 2), 0, 0, 0, 0, 0});
+    benchmark::DoNotOptimize(w.line);
+  }
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_WriteBaseData)->Unit(benchmark::kMicrosecond);
+
+// The plugin's tick (read_inputs: take the newest sample, extrapolate, write 3 channels) with a
+// preloaded recording; robot time advances 12 ms per call (after the 0.5 s recording the last
+// sample is held: stale_ms is large).
+void BM_PluginReadInputs(benchmark::State& state) {
+  namespace fs = std::filesystem;
+  const fs::path dir =
+      fs::temp_directory_path() / ("krcell_bench_plugin_" + std::to_string(::getpid()));
+  synth::DriftSpec spec;
+  spec.fps = 10;
+  spec.duration_s = 0.5;
+  synth::write_drift_sequence(dir.string(), spec);
+  krcell::io::Ownership owns;
+  krcell::io::OwnedRange r;
+  r.kind = krcell::io::RangeKind::kAnin;
+  r.first = 10;
+  r.last = 12;
+  owns.add(r);
+  krcell::io::MessageQueue messages(64);
+  krcell::io::PluginContext ctx;
+  ctx.instance = "vision";
+  ctx.messages = &messages;
+  ctx.config_dir = dir;
+  ctx.config_file = (dir / "cell.yaml").string();
+  const YAML::Node params = YAML::Load("{channels: {x: 10, y: 11, z: 12}, stale_ms: 100000}");
+  auto plugin = create_vision_plugin();
+  if (!plugin->configure(ctx, params, owns).ok() || !plugin->activate().ok()) {
+    state.SkipWithError("plugin did not start");
+    return;
+  }
+  krcell::io::IoImage image(krcell::io::IoSize::k1024);
+  std::int64_t k = 0;
+  for (auto _ : state) {
+    krcell::io::InputExchange io(image, owns);
+    const auto st = plugin->read_inputs(std::chrono::milliseconds(12 * k++), io);
+    benchmark::DoNotOptimize(st);
+  }
+  krcell::io::IoMessage m;
+  while (messages.try_pop(m)) {
+  }
+  plugin->shutdown();
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_PluginReadInputs);
 
 }  // namespace
 

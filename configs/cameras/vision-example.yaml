@@ -22,3 +22,9 @@ vision:
         max_position_sigma_mm: 1.0 # 1-sigma uncertainty limits
         max_rotation_sigma_deg: 0.2
   tracking: {base: 1, full_scale_mm: 10, latency_ms: 0, max_gap_s: 0.5}
+  # Where `krcell calibrate --camera`, VISION_CALIB_BASE and the vision plugin take images from:
+  # {sequence: DIR} (images + timestamps.txt), {video: FILE} or {camera: /dev/video0}.
+  # source: {camera: /dev/video0, fps: 30, calibration_frames: 3}
+  # The $CONFIG.DAT whose BASE_DATA[n] an accepted calibration writes; in a cell file the
+  # top-level `robot_dir: <KRL tree>` gives <robot_dir>/System/$CONFIG.DAT instead.
+  # config_dat: ../cells/demo/R1/System/$CONFIG.DAT

@@ -8,11 +8,15 @@ function(krcell_image_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE krcell_vision yaml-cpp GTest::gtest_main krcell_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    KRCELL_KRL_SYSTEM_DIR="${KRCELL_SOURCE_DIR}/controller/krl-system"
+    KRCELL_IMAGES_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   set(env "KRCELL_VISION_SOAK=0")
-  if(KRCELL_SANITIZE AND name STREQUAL "test_tracker")
+  if(KRCELL_SANITIZE AND (name STREQUAL "test_tracker" OR name STREQUAL "test_source"))
     # Reading a video file makes OpenCV's videoio load libusb and a backend module that leak at
     # exit (libusb_get_device_list, and a module already unloaded, so no suppression can name
-    # it). Leak detection is off for this binary only; address and UB checks stay on.
+    # it). Leak detection is off for these binaries only; address and UB checks stay on.
+    # test_source writes and reads videos the same way.
     # (KRCELL_VISION_SOAK only matters to test_base_calibration.)
     set(env "ASAN_OPTIONS=detect_leaks=0")
   endif()
@@ -21,9 +25,25 @@ function(krcell_image_test name)
 endfunction()
 
 foreach(t test_render test_tag_pose test_base_calibration test_camera_calibration test_handeye
-          test_tracker test_vision_cli)
+          test_tracker test_vision_cli test_config_dat test_calibration_service test_source
+          test_corner_noise)
   krcell_image_test(${t})
 endforeach()
+
+# The vision plugin through the production loader (needs the plugin shared object built).
+krcell_image_test(test_vision_plugin)
+target_link_libraries(test_vision_plugin PRIVATE krcell_io)
+add_dependencies(test_vision_plugin krcell_plugin_vision)
+
+# Its tick allocates nothing (replaces global operator new: its own binary; not with the
+# sanitizers, whose allocator interposes operator new itself).
+if(NOT KRCELL_SANITIZE)
+  krcell_image_test(test_vision_plugin_rt)
+  target_link_libraries(test_vision_plugin_rt PRIVATE krcell_io)
+  # g++ 12 flags free() in the replacement operator delete (it pairs it with the builtin new).
+  target_compile_options(test_vision_plugin_rt PRIVATE -Wno-mismatched-new-delete)
+  add_dependencies(test_vision_plugin_rt krcell_plugin_vision)
+endif()
 
 # Full accuracy sweeps (more poses); label "soak", excluded from `make test`.
 add_test(NAME vision_base_calibration_soak COMMAND test_base_calibration

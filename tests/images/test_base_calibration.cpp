@@ -58,7 +58,7 @@ double median(std::vector<double> v) {
 }
 
 // Accuracy targets: 4-tag board, median <= 0.5 mm and <= 0.1 deg, worst <= 2 mm and <= 0.3 deg.
-TEST_F(BaseCalibration, AccuracyOverManyPoses) {
+TEST_F(BaseCalibration, AccuracyOverManyPosesImageBlur05pxNoise2Grey) {
   const int n = soak() ? 400 : 100;
   std::mt19937_64 rng(2024);
   std::vector<double> et, er;
@@ -256,14 +256,15 @@ TEST_F(BaseCalibration, SingleTagAmbiguityDecides) {
   EXPECT_LE(translation_error_mm(rn.T_world_base, T_world_cam_ * T), 1.0);
 }
 
-TEST_F(BaseCalibration, JsonReportCarriesDecisionAndMissingPersistence) {
+TEST_F(BaseCalibration, JsonReportCarriesDecisionAndExtraFields) {
   const cv::Mat img =
       render(test::board_patches(fam_.get(), board_, synth::facing_pose(900, 10, 0, 0)), 5);
   const auto r = calibrate_base(*cam_, board_, {view(img, T_world_cam_)}, limits_);
-  const std::string js = base_result_to_json(r, 3);
+  const std::string js =
+      base_result_to_json(r, 3, [](system::JsonWriter& j) { j.field("persisted", true); });
   EXPECT_NE(js.find("\"accepted\": true"), std::string::npos);
   EXPECT_NE(js.find("\"base\": 3"), std::string::npos);
-  EXPECT_NE(js.find("BASE_DATA[3]"), std::string::npos);
+  EXPECT_NE(js.find("\"persisted\": true"), std::string::npos);
   EXPECT_NE(js.find("\"sigma_position_norm_mm\""), std::string::npos);
 }
 

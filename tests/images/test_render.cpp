@@ -2,7 +2,11 @@
 #include <apriltag/apriltag.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 #include "scene.h"
+#include "vision/synth/drift.h"
 
 namespace krcell::vision {
 namespace {
@@ -79,6 +83,26 @@ TEST(Render, GroundTruthCornersAreWhereTheTagIs) {
   for (int k = 0; k < 4; ++k) {
     EXPECT_NEAR(d[0].corners[k].x, gt[k].x, 0.35) << "corner " << k;
     EXPECT_NEAR(d[0].corners[k].y, gt[k].y, 0.35) << "corner " << k;
+  }
+}
+
+// tests/images/drift/truth.csv is the ground truth of the default drifting-workpiece set
+// (`krcell-vision render --drift`); the generator must keep producing exactly that.
+TEST(DriftSet, CheckedInTruthMatchesTheGenerator) {
+  std::ifstream in(std::string(KRCELL_IMAGES_SOURCE_DIR) + "/drift/truth.csv", std::ios::binary);
+  ASSERT_TRUE(in) << "tests/images/drift/truth.csv missing";
+  std::ostringstream text;
+  text << in.rdbuf();
+  const synth::DriftSpec spec;
+  EXPECT_EQ(text.str(), synth::drift_truth_csv(spec));
+  EXPECT_EQ(synth::drift_frame_count(spec), 101);
+  // Properties of the profile: at rest before the start, x ends at the ramp, y within 0..sway.
+  EXPECT_EQ(synth::drift_offset_mm(spec, 0.4), Eigen::Vector3d::Zero());
+  EXPECT_NEAR(synth::drift_offset_mm(spec, 3.9).x(), spec.ramp_mm, 1e-12);
+  for (double t = 0; t < spec.duration_s; t += 0.01) {
+    const double y = synth::drift_offset_mm(spec, t).y();
+    EXPECT_GE(y, -1e-12);
+    EXPECT_LE(y, spec.sway_mm + 1e-12);
   }
 }
 

@@ -50,7 +50,7 @@ TEST(TagPose, NoHalfPixelBias) {
 }
 
 // Accuracy target: single-tag pose <= 2 mm at 1 m (100 mm tag, 1280x960, standard noise).
-TEST(TagPose, AccuracyAtOneMetre) {
+TEST(TagPose, AccuracyAtOneMetreImageBlur05pxNoise2Grey) {
   TagDetector det(DetectorConfig{});
   auto tex = std::make_shared<synth::TagTexture>(fx().fam.get(), 42, 100);
   double worst = 0;

@@ -13,6 +13,7 @@
 #include "motion/frame.h"
 #include "scene.h"
 #include "vision/cli.h"
+#include "vision/config_dat.h"
 #include "vision/pose.h"
 
 namespace krcell::vision {
@@ -55,7 +56,12 @@ TEST_F(Cli, CalibrateAcceptsAndWritesAnnotatedImage) {
                                         p("board-1.png"), "--annotate", p("annot.png")});
   EXPECT_EQ(r.rc, 0) << r.err;
   EXPECT_NE(r.out.find("\"accepted\": true"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("\"missing\""), std::string::npos);
+  // The demo set's cell names robot_dir R1: BASE_DATA[1] of R1/System/$CONFIG.DAT is written.
+  EXPECT_NE(r.out.find("\"persisted\": true"), std::string::npos) << r.out;
+  const auto written = read_base_data(p("R1/System/$CONFIG.DAT"), 1);
+  ASSERT_TRUE(written);
+  EXPECT_NEAR(written->x, 40.0, 0.5);  // truth.yaml: base_1 x 40
+  EXPECT_NEAR(written->a, 15.0, 0.1);
   EXPECT_FALSE(cv::imread(p("annot.png")).empty());
   // The frame in the report is the truth of the demo set.
   const YAML::Node truth = YAML::LoadFile(p("truth.yaml"))["base_1"];
@@ -150,6 +156,20 @@ TEST_F(Cli, HelpAndUsage) {
   r = run(vision_detect_main, {p("board-0.png")});  // --camera missing
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("error 9614"), std::string::npos);
+}
+
+TEST_F(Cli, TrackFromAMissingCameraIsError9618) {
+  CliRun r = run(vision_track_main,
+                 {"--config", p("cell.yaml"), "--camera", "/dev/video97", "--frames", "3"});
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("/dev/video97:0:0: error 9618: camera device does not exist"),
+            std::string::npos)
+      << r.err;
+  r = run(vision_track_main, {"--config", p("cell.yaml"), "--camera", "0"});  // no --frames
+  EXPECT_EQ(r.rc, 2);
+  r = run(vision_track_main, {"--config", p("cell.yaml"), "--sequence", p("seq"), "--frames", "2"});
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("2 of 2 frames valid"), std::string::npos) << r.err;
 }
 
 TEST_F(Cli, TrackPrintsOneLinePerFrame) {
