@@ -1,0 +1,5 @@
+if(NOT TARGET krcell_dds)
+  return()
+endif()
+add_executable(krcell_dds_bench dds_bench.cpp)
+target_link_libraries(krcell_dds_bench PRIVATE krcell_dds benchmark::benchmark krcell_warnings)
