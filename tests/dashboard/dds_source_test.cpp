@@ -1,0 +1,172 @@
+// DdsSource against the real cell bridge (cell/dds) in one process, over DDS on 127.0.0.1:
+// discovery by topic name, IDL -> JSON conversion, presence, and a command round trip.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <functional>
+#include <future>
+#include <string>
+#include <thread>
+
+#include "bridge.h"
+#include "dashboard/dds_source.h"
+#include "dashboard/json_value.h"
+#include "dashboard/model.h"
+
+namespace krcell::dashboard {
+namespace {
+
+namespace kd = krcell::dds;
+
+// The model's current document of a topic, or nullopt.
+std::optional<JsonValue> doc(const DashboardModel& m, const std::string& topic) {
+  std::string error;
+  const auto all = JsonValue::parse(m.snapshot_json(), error);
+  EXPECT_TRUE(all) << error;
+  for (const JsonValue& e : all->items()) {
+    if (e.find("topic") && e.find("topic")->as_string() == topic) return *e.find("data");
+  }
+  return std::nullopt;
+}
+
+std::optional<bool> online(const DashboardModel& m) {
+  std::string error;
+  const auto all = JsonValue::parse(m.snapshot_json(), error);
+  for (const JsonValue& e : all->items()) {
+    if (e.find("type")->as_string() == "presence") return e.find("online")->as_bool();
+  }
+  return std::nullopt;
+}
+
+// Runs `step` (the cell's tick) until `done` holds or the deadline passes.
+bool tick_until(const std::function<void()>& step, const std::function<bool()>& done,
+                std::chrono::seconds deadline = std::chrono::seconds(20)) {
+  const auto end = std::chrono::steady_clock::now() + deadline;
+  while (std::chrono::steady_clock::now() < end) {
+    step();
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(12));  // one IPO cycle of the cell
+  }
+  return false;
+}
+
+class AckHandler : public kd::CommandHandler {
+ public:
+  std::uint32_t acked = 0;
+  kd::CommandResult select_program(std::string_view) override { return no(); }
+  kd::CommandResult start() override { return no(); }
+  kd::CommandResult stop() override { return no(); }
+  kd::CommandResult reset() override { return no(); }
+  kd::CommandResult cancel() override { return no(); }
+  kd::CommandResult set_override(double) override { return no(); }
+  kd::CommandResult acknowledge(std::uint32_t id) override {
+    acked = id;
+    kd::CommandResult r;
+    r.text = std::string_view("acknowledged");
+    return r;
+  }
+  kd::CommandResult block_selection(std::string_view, std::int32_t) override { return no(); }
+  kd::CommandResult write_variable(std::string_view, std::string_view) override { return no(); }
+  kd::CommandResult set_sim_input(std::uint32_t, bool) override { return no(); }
+  kd::CommandResult calibrate_base(std::int32_t) override { return no(); }
+
+ private:
+  static kd::CommandResult no() {
+    kd::CommandResult r;
+    r.code = kd::Result::NotSupported;
+    return r;
+  }
+};
+
+TEST(DdsSource, FollowsACellAndRoundTripsACommand) {
+  const int domain = 60 + getpid() % 40;
+  DashboardModel model;
+  model.set_operator(true, "test");
+  DdsSourceOptions o;
+  o.domain = domain;
+  o.localhost_only = true;
+  DdsSource source(model, o);
+  source.start();
+  model.set_command_sink(&source);
+
+  kd::BridgeConfig cfg;
+  cfg.cell = "t1";
+  cfg.robot = "R7";
+  cfg.participant.domain_id = domain;
+  cfg.participant.localhost_only = true;
+  cfg.ros2_mirrors = false;
+  auto bridge = std::make_unique<kd::Bridge>(cfg);
+  kd::CellConfig config;
+  config.robot_model = "kr6-2";
+  config.a1 = 260;
+  config.c4 = 95;
+  bridge->publish_config(config);
+  kd::MessageList messages;
+  messages.count = 1;
+  messages.entries[0].id = 42;
+  messages.entries[0].kind = kd::MessageKind::Ack;
+  messages.entries[0].text = std::string_view("fence open");
+  bridge->publish_messages(messages);
+
+  kd::CellSnapshot s;
+  s.mode = kd::Mode::EX;
+  s.program_state = kd::ProgramState::Running;
+  s.main_run.module = std::string_view("DEMO");
+  s.main_run.line = 12;
+  s.axes_deg = {1, -90, 90, 4, 5, 6};
+  kd::IoSnapshot io;
+  io.output_count = 4096;
+  io.set_output(5, true);
+  io.set_output(4000, true);
+  AckHandler handler;
+  const auto tick = [&] {
+    ++s.seq;
+    bridge->publish(s, io);
+    bridge->poll_commands(handler);
+  };
+
+  ASSERT_TRUE(tick_until(tick, [&] {
+    return doc(model, "state") && doc(model, "io") && doc(model, "config");
+  })) << "the dashboard did not receive the cell's topics";
+  const JsonValue st = *doc(model, "state");
+  EXPECT_EQ(st.find("mode")->as_string(), "EX");
+  EXPECT_EQ(st.find("program_state")->as_string(), "running");
+  EXPECT_EQ(st.find("main_run")->find("module")->as_string(), "DEMO");
+  EXPECT_EQ(st.find("main_run")->find("line")->as_number(), 12);
+  EXPECT_EQ(st.find("axes")->items()[5].as_number(), 6);
+  const JsonValue outs = *doc(model, "io")->find("out_true");
+  ASSERT_EQ(outs.items().size(), 2u);
+  EXPECT_EQ(outs.items()[0].as_number(), 5);
+  EXPECT_EQ(outs.items()[1].as_number(), 4000);
+  EXPECT_EQ(doc(model, "config")->find("opw")->find("c4")->as_number(), 95);
+  EXPECT_EQ(doc(model, "messages")->find("messages")->items()[0].find("kind")->as_string(), "ack");
+  EXPECT_EQ(online(model), true);
+
+  std::promise<CommandReply> reply;
+  source.submit(Command{"t1", "R7", "ack", R"({"message":42})"},
+                [&](CommandReply r) { reply.set_value(std::move(r)); });
+  auto got = reply.get_future();
+  ASSERT_TRUE(tick_until(tick, [&] {
+    return got.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+  })) << "no reply to the acknowledgement";
+  const CommandReply r = got.get();
+  EXPECT_EQ(r.code, 0) << r.text;
+  EXPECT_EQ(r.text, "acknowledged");
+  EXPECT_EQ(handler.acked, 42u);
+
+  std::promise<CommandReply> unknown;
+  source.submit(Command{"nope", "R1", "stop", "{}"},
+                [&](CommandReply x) { unknown.set_value(std::move(x)); });
+  EXPECT_EQ(unknown.get_future().get().code, CommandReply::kRefusedUnknown);
+
+  // The cell goes away (all its entities deleted): the robot turns offline, then back online.
+  bridge.reset();
+  ASSERT_TRUE(tick_until([] {}, [&] { return online(model) == false; })) << "still online";
+  bridge = std::make_unique<kd::Bridge>(cfg);
+  ASSERT_TRUE(tick_until(tick, [&] { return online(model) == true; })) << "not back online";
+  source.stop();
+}
+
+}  // namespace
+}  // namespace krcell::dashboard
