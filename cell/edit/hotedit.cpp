@@ -1,0 +1,61 @@
+#include "edit/hotedit.h"
+
+#include <cmath>
+
+#include "edit/program.h"
+#include "edit/text.h"
+
+namespace krcell::edit {
+
+std::string correct_point(const std::string& dat_path, std::string_view dat_text,
+                          const PointCorrection& c) {
+  if (c.system == ShiftSystem::Joint)
+    throw EditError(Errc::Unsupported, Where{dat_path}, "HotEdit corrects in BASE, WORLD or TCP");
+  if (c.limits) {
+    const Frame& o = c.offset;
+    const double mm = std::max({std::fabs(o.x), std::fabs(o.y), std::fabs(o.z)});
+    const double deg = std::max({std::fabs(o.a), std::fabs(o.b), std::fabs(o.c)});
+    if (c.limits->max_mm > 0 && mm > c.limits->max_mm)
+      throw EditError(Errc::ValueRange, Where{dat_path},
+                      "offset " + format_real(mm) + " mm beyond the HotEdit limit " +
+                          format_real(c.limits->max_mm) + " mm");
+    if (c.limits->max_deg > 0 && deg > c.limits->max_deg)
+      throw EditError(Errc::ValueRange, Where{dat_path},
+                      "rotation " + format_real(deg) + " deg beyond the HotEdit limit " +
+                          format_real(c.limits->max_deg) + " deg");
+  }
+  std::unique_ptr<LoadedFile> f = parse_text(dat_path, std::string(dat_text));
+  const std::string want = krl::to_upper_ascii(c.point);
+  if (!f->module->data) throw EditError(Errc::PointNotFound, Where{dat_path}, "no DEFDAT");
+  for (const krl::ast::Decl* d : f->module->data->decls) {
+    const auto* vd = krl::ast::dyn_cast<krl::ast::VarDecl>(d);
+    if (!vd) continue;
+    for (const krl::ast::DeclaredName& dn : vd->names) {
+      if (dn.name.upper != want) continue;
+      const Where where{dat_path, dn.name.loc.line, dn.name.loc.col};
+      using krl::ast::BaseType;
+      const BaseType b = vd->type.base;
+      if (b != BaseType::E6Pos && b != BaseType::Pos && b != BaseType::Frame)
+        throw EditError(Errc::NotAPoint, where, c.point + " is not a Cartesian point");
+      if (!dn.init) throw EditError(Errc::BadPoint, where, c.point + " has no value");
+      const std::size_t at = f->offset_of(dn.init->loc);
+      std::string why;
+      std::optional<Aggregate> agg = parse_aggregate(f->raw, at, &why);
+      if (!agg) throw EditError(Errc::BadPoint, where, why);
+      AggregateEditor ed(f->raw, *agg);
+      Frame p{ed.number("X").value_or(0), ed.number("Y").value_or(0), ed.number("Z").value_or(0),
+              ed.number("A").value_or(0), ed.number("B").value_or(0), ed.number("C").value_or(0)};
+      const Frame q = shift_frame(p, c.system, c.offset, c.base_in_world);
+      ed.set_real("X", q.x);
+      ed.set_real("Y", q.y);
+      ed.set_real("Z", q.z);
+      ed.set_real("A", q.a);
+      ed.set_real("B", q.b);
+      ed.set_real("C", q.c);
+      return apply_edits(f->raw, ed.take_edits());
+    }
+  }
+  throw EditError(Errc::PointNotFound, Where{dat_path}, c.point);
+}
+
+}  // namespace krcell::edit

@@ -1,0 +1,108 @@
+// `krcell edit` through its entry (the driver executable) on temporary copies.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <cstdio>
+#include <cstdlib>
+
+#include "test_support.h"
+
+namespace krcell::edit {
+namespace {
+
+using testing::read;
+using testing::TempDir;
+
+struct CliRun {
+  int status;
+  std::string out;
+};
+
+CliRun run(const std::string& args) {
+  const std::string cmd = std::string("KRCELL_ROBOTS_DIR='") + testing::robots_dir() + "' '" +
+                          KRCELL_EDIT_DRIVER + "' " + args + " 2>&1";
+  CliRun r{-1, {}};
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+TEST(EditCli, DryRunPrintsADiffAndWritesNothing) {
+  TempDir t;
+  const std::string src = t.copy("kss5/WELD5.SRC"), dat = t.copy("kss5/WELD5.DAT");
+  const std::string dat0 = read(dat);
+  const CliRun r = run("mirror '" + src + "' --motions 2 --dry-run");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("-DECL E6POS XP1={X 1092.75,Y -209.178,"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("+DECL E6POS XP1={X 1092.75,Y 209.178,"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("mirror: 1 change(s), dry run"), std::string::npos) << r.out;
+  EXPECT_EQ(read(dat), dat0);
+}
+
+TEST(EditCli, WritesAndReports) {
+  TempDir t;
+  const std::string src = t.copy("kss5/WELD5.SRC"), dat = t.copy("kss5/WELD5.DAT");
+  const CliRun r = run("clean '" + src + "'");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("removed unreferenced E6POS XP9"), std::string::npos) << r.out;
+  EXPECT_EQ(read(dat).find("XP9="), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(t.path() / ".WELD5.DAT.krcell-tmp"));
+}
+
+TEST(EditCli, ErrorsExitOneAndLeaveTheFilesUntouched) {
+  TempDir t;
+  const std::string src = t.copy("kss5/WELD5.SRC"), dat = t.copy("kss5/WELD5.DAT");
+  const std::string src0 = read(src), dat0 = read(dat);
+  struct Case {
+    std::string args;
+    std::string number;
+  };
+  for (const Case& c :
+       {Case{"reverse '" + src + "' --motions 4-6", "9711"},
+        Case{"mirror '" + src + "' --motions 40-41", "9706"},
+        Case{"shift '" + src + "' --in base --by 1,2,3", "9700"},
+        Case{"shift '" + src + "' --in sideways --by 1,2,3,0,0,0", "9700"},
+        Case{"block-change '" + src + "' --vel-ptp 150", "9720"},
+        Case{"shift '" + src + "' --ref6 '" + testing::samples() + "/ref/REF_2POINT.SRC'", "9709"},
+        Case{"mirror '" + src + "' --robot kr9999", "9717"},
+        Case{"clean '" + (t.path() / "NONE.SRC").string() + "'", "9701"}}) {
+    const CliRun r = run(c.args);
+    EXPECT_EQ(r.status, 1) << c.args << "\n" << r.out;
+    EXPECT_NE(r.out.find("error " + c.number), std::string::npos) << c.args << "\n" << r.out;
+    EXPECT_NE(r.out.find("nothing written"), std::string::npos) << r.out;
+    EXPECT_EQ(read(src), src0) << c.args;
+    EXPECT_EQ(read(dat), dat0) << c.args;
+  }
+  const CliRun usage = run("mirror");
+  EXPECT_EQ(usage.status, 2) << usage.out;
+  const CliRun help = run("--help");
+  EXPECT_EQ(help.status, 0);
+  EXPECT_NE(help.out.find("usage: krcell edit"), std::string::npos);
+}
+
+TEST(EditCli, LimitsSetAndReset) {
+  TempDir t;
+  const std::string m = t.copy("limits/$MACHINE.DAT");
+  const std::string rec = testing::samples() + "/limits/RUN.REC";
+  const std::string m0 = read(m);
+  CliRun r = run("limits set --recording '" + rec + "' --machine '" + m + "' --axes 1,2");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(read(m).find("$SOFTN_END[1]=-47.5\n"), std::string::npos);
+  EXPECT_NE(read(m).find("$SOFTN_END[3]=-130.0\n"), std::string::npos);  // not selected
+  EXPECT_TRUE(std::filesystem::exists(m + ".krcell-limits"));
+  r = run("limits reset --machine '" + m + "'");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(read(m), m0);
+  EXPECT_FALSE(std::filesystem::exists(m + ".krcell-limits"));
+  r = run("limits reset --machine '" + m + "'");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("error 9716"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace krcell::edit
