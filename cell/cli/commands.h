@@ -14,6 +14,8 @@ struct Command {
 };
 
 int check_main(int argc, char** argv);
+int serve_main(int argc, char** argv);
+int init_main(int argc, char** argv);
 int errors_main(int argc, char** argv);
 int run_main(int argc, char** argv);
 int disasm_main(int argc, char** argv);

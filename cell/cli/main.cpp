@@ -5,6 +5,16 @@
 #include <string>
 
 #include "commands.h"
+#ifdef KRCELL_WITH_EDIT
+#include "edit/usage.h"
+#endif
+#ifdef KRCELL_WITH_DDS
+#include "dds/monitor.h"
+#include "dds/security.h"
+#endif
+#ifdef KRCELL_WITH_DASHBOARD
+#include "dashboard/dashboard_main.h"
+#endif
 
 namespace krcell::cli {
 namespace {
@@ -14,6 +24,20 @@ constexpr Command kCommands[] = {
     {"run", "run a KRL program on the default cell (virtual clock with --fast)", run_main},
     {"disasm", "print the bytecode of KRL programs", disasm_main},
     {"errors", "list the error numbers (--markdown for docs/errors.md)", errors_main},
+    {"serve", "run a cell: program, plugins and DDS (--config CELL.yaml)", serve_main},
+    {"init", "create a new cell directory (cell.yaml and a robot root R1)", init_main},
+#ifdef KRCELL_WITH_EDIT
+    {"edit", krcell::edit::kEditSummary, krcell::edit::edit_main},
+#endif
+#ifdef KRCELL_WITH_DDS
+    {"monitor", "terminal dashboard of the cells on DDS", krcell::dds::monitor_main},
+    {"security", "DDS Security: 'init DIR' creates CA, identities, governance, permissions",
+     krcell::dds::security_main},
+#endif
+#ifdef KRCELL_WITH_DASHBOARD
+    {"dashboard", "web dashboard over DDS for any number of cells",
+     krcell::dashboard::dashboard_main},
+#endif
 #ifdef KRCELL_WITH_VISION
     {"vision", "AprilTag detection and tracking (detect, track)", vision_main},
     {"camera", "camera calibration and hand-eye placement (calibrate, handeye)", camera_main},

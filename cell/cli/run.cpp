@@ -8,8 +8,10 @@
 #include <vector>
 
 #include "commands.h"
+#include "motion/robot_model.h"
 #include "usage.h"
 #include "vm/program_run.h"
+#include "vm/trace.h"
 
 namespace krcell::cli {
 
@@ -46,17 +48,48 @@ int run_main(int argc, char** argv) {
                  "robot time in ms between two writes of changed data lists (default 100)")
       ->check(CLI::PositiveNumber);
   app.add_option("--dump", dump, "print the final state: json")->check(CLI::IsMember({"json"}));
-  app.add_option("--trace", trace, "CSV trace per IPO cycle (motion core; not available yet)");
-  app.add_option("--events", events, "JSON lines of events (motion core; not available yet)");
-  app.add_option("--robot", robot, "robot model (motion core; not available yet)");
+  app.add_option("--trace", trace,
+                 "CSV file, one row per IPO cycle: t,A1..A6,X,Y,Z,A,B,C,VEL,MODULE,LINE,ADV_LINE");
+  app.add_option("--events", events, "JSON-lines file of events (outputs, inputs, motions ...)");
+  app.add_option("--robot", robot, "robot model from configs/robots (default kr6-2)");
+  std::string mode = "T1";
+  app.add_option("--mode", mode, "operating mode $MODE_OP: T1 (default), T2, AUT, EX")
+      ->check(CLI::IsMember({"T1", "T2", "AUT", "EX"}));
   if (int rc = parse_or_exit(app, argc, argv); rc >= 0) return rc;
-  if (!trace.empty() || !events.empty() || !robot.empty()) {
-    std::cerr << "krcell run: --trace, --events and --robot come with the motion core and are not "
-                 "available in this version\n";
-    return 2;
-  }
 
   vm::RunOptions options;
+  options.mode_op = mode;
+  if (!robot.empty()) {
+    try {
+      options.robot = motion::find_robot_model(vm::default_robots_dir(), robot);
+    } catch (const motion::RobotModelError& e) {
+      std::cerr << "krcell run: --robot " << robot << ": " << e.what() << "\n";
+      return 2;
+    }
+  }
+  std::ofstream trace_out, events_out;
+  std::unique_ptr<vm::TraceWriter> trace_writer;
+  std::unique_ptr<vm::EventWriter> event_writer;
+  vm::ObserverList observers;
+  if (!trace.empty()) {
+    trace_out.open(trace);
+    if (!trace_out) {
+      std::cerr << "krcell run: cannot write " << trace << "\n";
+      return 2;
+    }
+    trace_writer = std::make_unique<vm::TraceWriter>(trace_out);
+    observers.add(trace_writer.get());
+  }
+  if (!events.empty()) {
+    events_out.open(events);
+    if (!events_out) {
+      std::cerr << "krcell run: cannot write " << events << "\n";
+      return 2;
+    }
+    event_writer = std::make_unique<vm::EventWriter>(events_out);
+    observers.add(event_writer.get());
+  }
+  if (!observers.empty()) options.observer = &observers;
   options.fast = fast;
   options.persist = !no_persist;
   options.flush_interval = static_cast<system::RobotTimeNs>(std::llround(flush_ms * 1e6));

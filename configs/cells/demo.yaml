@@ -1,5 +1,17 @@
-# Demo cell: everything simulated, no hardware. Sections other than `plugins:` are added by the
-# other parts of krcell (robot, vision, dds ...). Reference: docs/plugins.md.
+# Demo cell: everything simulated, no hardware. `krcell serve --config configs/cells/demo.yaml`
+# runs it. References: docs/cli.md (cell, robot, robot_dir), docs/plugins.md (plugins),
+# docs/dds.md (dds), docs/vision.md (vision).
+cell: demo
+robot:
+  name: R1
+  model: kr6-2
+  program: DEMO
+robot_dir: demo/R1                # like KRC:\R1: Program/, System/$CONFIG.DAT
+dds:
+  domain: 0
+  robot: R1
+  publish_rate_hz: 0              # every IPO tick
+  ros2_mirrors: true
 plugins:
   - name: sim
     type: sim

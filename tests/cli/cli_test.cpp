@@ -8,7 +8,9 @@
 #include <fstream>
 #include <iterator>
 #include <regex>
+#include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -173,6 +175,119 @@ TEST(Cli, RunExitCodes) {
   const auto syntax = d.write("syntax.src", "DEF syntax()\n  FOR\nEND\n");
   EXPECT_EQ(run("run --fast " + syntax.string()).code, 1);
   EXPECT_EQ(run("run --fast --input \"x $IN[1]=TRUE\" " + ok.string()).code, 2);
+}
+
+TEST(Cli, ManualMotionExamplesEndCleanly) {
+  // Manual chapter 3 examples on the default robot (kr6-2). CIRC_BEW and UEBERCIR are not
+  // listed: their circles leave the A4 software limits on kr6-2 in this version (issue note).
+  for (const char* name :
+       {"ptp_axis", "ptp_pos", "fr_vers", "lin_bew", "ueberptp", "ueberlin", "ueberb_p", "folds"}) {
+    const fs::path f =
+        fs::path(KRCELL_SOURCE_DIR) / "tests/krl/check/manual" / (std::string(name) + ".src");
+    const Result r = run("run --fast --no-persist --max-time 600 --dump json " + f.string());
+    EXPECT_EQ(r.code, 0) << name << "\n" << r.out;
+    EXPECT_NE(r.out.find("\"status\": \"ended\""), std::string::npos) << name << "\n" << r.out;
+  }
+}
+
+TEST(Cli, RunTraceAndEvents) {
+  TempDir d;
+  const auto prog = d.write("tr.src",
+                            "DEF tr()\n"
+                            "  BAS(#INITMOV,0)\n"
+                            "  PTP {AXIS: A1 0,A2 -80,A3 100,A4 0,A5 30,A6 0}\n"
+                            "  LIN {X 1000,Y 200,Z 1300,A 180,B 40,C 180}\n"
+                            "  LIN {X 1000,Y -200,Z 1300,A 180,B 40,C 180} C_DIS\n"
+                            "  LIN {X 900,Y -200,Z 1200,A 180,B 40,C 180}\n"
+                            "  $OUT[7]=TRUE\n"
+                            "END\n");
+  const fs::path trace = d.path() / "t.csv", events = d.path() / "e.jsonl";
+  const Result r = run("run --fast --no-persist --trace " + trace.string() + " --events " +
+                       events.string() + " " + prog.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream t(trace);
+  std::string line;
+  std::getline(t, line);
+  EXPECT_EQ(line, "t,A1,A2,A3,A4,A5,A6,X,Y,Z,A,B,C,VEL,MODULE,LINE,ADV_LINE");
+  double last_t = -1;
+  int rows = 0;
+  bool saw_lin_y200 = false;
+  double max_vel = 0;
+  while (std::getline(t, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
+    ASSERT_EQ(f.size(), 17u) << line;
+    const double tt = std::stod(f[0]);
+    if (last_t >= 0) {
+      EXPECT_NEAR(tt - last_t, 0.012, 1e-6) << line;  // one row per IPO cycle
+    }
+    last_t = tt;
+    max_vel = std::max(max_vel, std::stod(f[13]));
+    if (std::abs(std::stod(f[8]) - 200) < 0.01 && f[15] == "4" && f[16] == "7") {
+      saw_lin_y200 = true;  // main run at the end of line 4, advance run waiting in line 7
+    }
+    EXPECT_EQ(f[14], "TR") << line;
+    ++rows;
+  }
+  EXPECT_GT(rows, 50);
+  EXPECT_TRUE(saw_lin_y200);       // the first LIN's end point, on line 4 of the program
+  EXPECT_LE(max_vel, 2.0 * 1.01);  // BAS's default $VEL.CP is 2 m/s at most
+  const std::string ev = read_file(events);
+  for (const char* kind : {"\"kind\":\"motion_start\"", "\"kind\":\"motion_end\"",
+                           "\"kind\":\"output\",\"index\":7"}) {
+    EXPECT_NE(ev.find(kind), std::string::npos) << kind << "\n" << ev;
+  }
+  // the $OUT[7] assignment stops the advance run: LIN C_DIS on line 5 still approximates into
+  // line 6, which is followed by the stop, so nothing there says "not possible" for line 5
+  EXPECT_NE(ev.find("\"kind\":\"approx_start\",\"module\":\"TR\",\"line\":5"), std::string::npos)
+      << ev;
+}
+
+TEST(Cli, WaitForMessageInTheWindow) {
+  TempDir d;
+  const auto prog = d.write("w.src", "DEF w()\n  INT N\n  N = 3\n  WAIT FOR $IN[N+2]\nEND\n");
+  const Result r = run("run --fast --max-time 1 --dump json " + prog.string());
+  EXPECT_EQ(r.code, 4) << r.out;
+  EXPECT_NE(r.out.find("\"text\": \"Waiting for input 5\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"kind\": \"state\""), std::string::npos) << r.out;
+}
+
+TEST(Cli, RunRobotOption) {
+  TempDir d;
+  const auto prog = d.write(
+      "r.src", "DEF r()\n  BAS(#INITMOV,0)\n  PTP {A1 10,A2 -90,A3 90,A4 0,A5 30,A6 0}\nEND\n");
+  EXPECT_EQ(run("run --fast --no-persist --robot kr6-r900-sixx " + prog.string()).code, 0);
+  EXPECT_EQ(run("run --fast --no-persist --robot no-such-robot " + prog.string()).code, 2);
+}
+
+TEST(Cli, ServeDemoCellRunsTheProgram) {
+  // A copy of the demo cell, so the data lists written by the program change the copy.
+  TempDir d;
+  const fs::path src = fs::path(KRCELL_SOURCE_DIR) / "configs/cells";
+  fs::copy(src / "demo", d.path() / "demo", fs::copy_options::recursive);
+  fs::copy(src / "demo.yaml", d.path() / "demo.yaml");
+  const Result r = run("serve --config " + (d.path() / "demo.yaml").string() +
+                       " --fast --start --no-dds --max-time 30");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("program running"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("program ended"), std::string::npos) << r.out;
+  const Result bad = run("serve --config " + (d.path() / "missing.yaml").string() + " --no-dds");
+  EXPECT_EQ(bad.code, 1) << bad.out;
+}
+
+TEST(Cli, InitCreatesACellThatServes) {
+  TempDir d;
+  const fs::path cell = d.path() / "newcell";
+  const Result r = run("init " + cell.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(cell / "R1/System/BAS.SRC"));
+  EXPECT_TRUE(fs::exists(cell / "R1/System/$CONFIG.DAT"));
+  const Result s = run("serve --config " + (cell / "cell.yaml").string() +
+                       " --fast --start --no-dds --max-time 20");
+  EXPECT_EQ(s.code, 0) << s.out;
+  EXPECT_NE(s.out.find("program ended"), std::string::npos) << s.out;
+  EXPECT_EQ(run("init " + cell.string()).code, 1);  // not empty
 }
 
 }  // namespace
