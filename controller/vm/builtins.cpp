@@ -5,11 +5,13 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "krl/program.h"
 #include "krl/types.h"
 #include "motion/frame.h"
 #include "vm/interpreter.h"
+#include "vm/values.h"
 
 namespace krcell::vm {
 
@@ -35,6 +37,9 @@ constexpr Named kNames[] = {
     {"STRCOMP", BuiltinId::StrComp},
     {"STRCOPY", BuiltinId::StrCopy},
     {"GET_SIG_INF", BuiltinId::GetSigInf},
+    {"SET_KRLMSG", BuiltinId::SetKrlMsg},
+    {"EXISTS_KRLMSG", BuiltinId::ExistsKrlMsg},
+    {"CLEAR_KRLMSG", BuiltinId::ClearKrlMsg},
     {"VARSTATE", BuiltinId::VarState},
 };
 
@@ -64,7 +69,10 @@ std::string string_arg(Interpreter& vm, const Arg& a) {
   if (a.count < 0) return a.value_valid ? std::string(1, static_cast<char>(a.value)) : "";
   std::string s;
   const auto addr = static_cast<std::int32_t>(a.value);
-  for (std::int32_t k = 0; k < a.count; ++k) {
+  // An open array parameter (`sText[]` passed on) has no length here (count 0): its value ends
+  // at the first invalid cell, at most 1024 characters.
+  const std::int32_t count = a.count == 0 ? 1024 : a.count;
+  for (std::int32_t k = 0; k < count; ++k) {
     const std::int32_t p = addr >= 0 ? addr + k : addr - k;
     const std::uint8_t* v = vm.valid_at(p);
     if (!v || !*v) break;
@@ -90,6 +98,65 @@ bool set_string(Interpreter& vm, const Arg& a, const std::string& s) {
     }
   }
   return true;
+}
+
+/// The valid prefix of `count` CHAR cells at address `addr` (+ `off` cells).
+std::string chars_at(Interpreter& vm, std::int32_t addr, std::int32_t off, std::int32_t count) {
+  std::string s;
+  for (std::int32_t k = 0; k < count; ++k) {
+    const std::int32_t p = addr >= 0 ? addr + off + k : addr - off - k;
+    const std::uint8_t* v = vm.valid_at(p);
+    if (!v || !*v) break;
+    s += static_cast<char>(*vm.cell_at(p));
+  }
+  return s;
+}
+
+/// A cell at address `addr` + `off` if it is valid.
+const std::uint32_t* valid_cell(Interpreter& vm, std::int32_t addr, std::int32_t off) {
+  const std::int32_t p = addr >= 0 ? addr + off : addr - off;
+  const std::uint8_t* v = vm.valid_at(p);
+  return v && *v ? vm.cell_at(p) : nullptr;
+}
+
+/// SET_KRLMSG (KSS 8 message system): the message text with %1..%3 replaced by the parameters.
+/// Layouts as declared in $OPERATE.DAT: KRLMSG_T {MODUL[24], NR, MSG_TXT[80]},
+/// KRLMSGPAR_T {PAR_TYPE, PAR_TXT[26], PAR_INT, PAR_REAL, PAR_BOOL} (30 cells).
+std::int32_t set_krlmsg(Interpreter& vm, std::uint32_t kind_ordinal, std::int32_t msg,
+                        std::int32_t pars, std::int32_t par_cells) {
+  system::MessageWindow* w = vm.message_window();
+  if (w == nullptr) return -1;
+  const std::string module = chars_at(vm, msg, 0, 24);
+  const std::uint32_t* nr = valid_cell(vm, msg, 24);
+  std::string text = chars_at(vm, msg, 25, 80);
+  constexpr std::int32_t kPar = 30;
+  for (std::int32_t i = 0; i < 3 && (i + 1) * kPar <= par_cells; ++i) {
+    const std::int32_t base = i * kPar;
+    std::string value;
+    const std::uint32_t* type = valid_cell(vm, pars, base);
+    if (type == nullptr || *type == 3) {  // #EMPTY or unset
+      value.clear();
+    } else if (std::string t = chars_at(vm, pars, base + 1, 26); !t.empty()) {
+      value = t;
+    } else if (const std::uint32_t* pi = valid_cell(vm, pars, base + 27)) {
+      value = std::to_string(static_cast<std::int32_t>(*pi));
+    } else if (const std::uint32_t* pr = valid_cell(vm, pars, base + 28)) {
+      value = format_real(std::bit_cast<float>(*pr));
+    } else if (const std::uint32_t* pb = valid_cell(vm, pars, base + 29)) {
+      value = *pb ? "TRUE" : "FALSE";
+    }
+    const std::string tag = "%" + std::to_string(i + 1);
+    for (std::size_t at = text.find(tag); at != std::string::npos; at = text.find(tag, at)) {
+      text.replace(at, tag.size(), value);
+      at += value.size();
+    }
+  }
+  // EKRLMSGTYPE NOTIFY, STATE, QUIT, WAITING, DIALOG
+  system::MessageKind kind = system::MessageKind::Notify;
+  if (kind_ordinal == 2 || kind_ordinal == 4) kind = system::MessageKind::State;
+  if (kind_ordinal == 3) kind = system::MessageKind::Ack;
+  if (kind_ordinal == 5) kind = system::MessageKind::Dialog;
+  return w->add(kind, nr ? static_cast<std::int32_t>(*nr) : 0, module, vm.now(), text);
 }
 
 char upper(char c) {
@@ -253,6 +320,32 @@ bool run_builtin(Interpreter& vm, BuiltinId id, std::uint32_t* args, std::uint8_
     return false;
   };
   switch (id) {
+    case BuiltinId::SetKrlMsg: {
+      const Arg kind = arg(args, args_valid, 0), msg = arg(args, args_valid, 1),
+                pars = arg(args, args_valid, 2);
+      return int_result(set_krlmsg(vm, kind.value, static_cast<std::int32_t>(msg.value),
+                                   static_cast<std::int32_t>(pars.value), pars.count));
+    }
+    case BuiltinId::ExistsKrlMsg: {
+      const system::MessageWindow* w = vm.message_window();
+      return bool_result(w && w->exists(static_cast<std::int32_t>(args[0])));
+    }
+    case BuiltinId::ClearKrlMsg: {
+      system::MessageWindow* w = vm.message_window();
+      if (w == nullptr) return bool_result(false);
+      const auto h = static_cast<std::int32_t>(args[0]);
+      if (h == -1 || h == -99) {
+        // All messages of the programs (-1) or all user messages (-99): every message that did
+        // not come from the controller itself (runtime errors carry a KRL error number).
+        std::vector<std::int32_t> handles;
+        for (const system::Message& m : w->messages()) {
+          if (m.number < 8000 || m.number > 9999) handles.push_back(m.handle);
+        }
+        for (std::int32_t x : handles) w->remove(x);
+        return bool_result(true);
+      }
+      return bool_result(w->remove(h));
+    }
     case BuiltinId::VarState: {
       // VAR_STATE: #DECLARED, #INITIALIZED, #UNKNOWN (ordinals 1, 2, 3 in $OPERATE.DAT).
       const std::string path = string_arg(vm, arg(args, args_valid, 0));

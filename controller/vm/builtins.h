@@ -32,6 +32,9 @@ enum class BuiltinId : std::int32_t {
   StrCopy,
   GetSigInf,
   VarState,
+  SetKrlMsg,
+  ExistsKrlMsg,
+  ClearKrlMsg,
   GeoOp,  ///< the geometric operator ':' (not callable by name)
 };
 

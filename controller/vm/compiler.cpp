@@ -1735,6 +1735,11 @@ class Compiler {
 
   // ---- calls --------------------------------------------------------------------------------
 
+  static bool is_place(const ast::Expr* e) {
+    return e->kind == ast::ExprKind::NameRef || e->kind == ast::ExprKind::Index ||
+           e->kind == ast::ExprKind::Member;
+  }
+
   Operand call(const ast::Name& callee, std::uint32_t sym_id, std::span<ast::Expr* const> args,
                SourceLoc loc, const Type* result_type) {
     const Symbol* s = p_.symbol(sym_id);
@@ -1757,11 +1762,42 @@ class Compiler {
     }
     // Evaluate into temporaries first (evaluation may itself use temporaries), then move.
     std::vector<std::pair<Operand, bool>> parts;
+    std::vector<std::size_t> omitted;  // parts without a value (copied with their validity)
     for (std::size_t i = 0; i < r->params.size(); ++i) {
       const Param& prm = r->params[i];
       const bool by_ref = prm.mode == ParamMode::Out || (prm.type && prm.type->is_array());
       if (i >= args.size() || args[i] == nullptr) {
-        fail(loc, "omitted argument " + std::to_string(i + 1));
+        // An omitted (optional trailing) argument arrives without a value: invalid cells, or
+        // the address of one invalid cell for a parameter by reference (StrLen gives 0).
+        if (r->module >= p_.modules.size() || p_.modules[r->module].name != "MSGLIB") {
+          fail(loc, "omitted argument " + std::to_string(i + 1));
+        }
+        const std::uint32_t n = by_ref ? 1 : std::max<std::uint32_t>(1, cell_count(prm.type));
+        const Ref t = temp(n);
+        emit(Op::INVALIDATE, t, static_cast<std::int32_t>(n), 0, 0, loc);
+        if (by_ref) {
+          parts.emplace_back(Operand{address_of(Place{false, t, prm.type}, loc), 1}, true);
+        } else {
+          parts.emplace_back(Operand{t, n}, false);
+          omitted.push_back(parts.size() - 1);
+        }
+        continue;
+      }
+      if (by_ref && !is_place(args[i])) {
+        // A literal or expression for an array parameter (MsgNotify("text")): its value in
+        // temporary cells, passed by address.
+        // One invalid cell after the value ends it for a callee that passes it on as an open
+        // array.
+        const Operand v = value(args[i]);
+        const Ref t = temp(v.cells + 1);
+        if (v.cells > 0) {
+          emit(v.cells == 1 ? Op::MOV : Op::COPY, t, v.ref, static_cast<std::int32_t>(v.cells), 0,
+               args[i]->loc);
+        }
+        emit(Op::INVALIDATE, t + static_cast<Ref>(v.cells), 1, 0, 0, args[i]->loc);
+        parts.emplace_back(Operand{address_of(Place{false, t, type_of(args[i])}, args[i]->loc), 1},
+                           true);
+        continue;
       }
       if (by_ref) {
         const Place pl = place(args[i]);
@@ -1772,8 +1808,10 @@ class Compiler {
     }
     const Ref base = temp(argcells);
     std::uint32_t off = 0;
-    for (const auto& [v, by_ref] : parts) {
-      emit(v.cells == 1 ? Op::MOV : Op::COPY, base + static_cast<Ref>(off), v.ref,
+    for (std::size_t k = 0; k < parts.size(); ++k) {
+      const Operand& v = parts[k].first;
+      const bool invalid = std::find(omitted.begin(), omitted.end(), k) != omitted.end();
+      emit(v.cells == 1 && !invalid ? Op::MOV : Op::COPY, base + static_cast<Ref>(off), v.ref,
            static_cast<std::int32_t>(v.cells), 0, loc);
       off += v.cells;
     }

@@ -108,6 +108,8 @@ class Interpreter {
   /// The message window (CONFIRM, Set_KrlMsg ...; null: none).
   void set_message_window(system::MessageWindow* w) { window_ = w; }
   system::MessageWindow* message_window() const { return window_; }
+  /// Robot time now (the interpreter's clock).
+  system::RobotTimeNs now() const { return clock_.now(); }
 
   RunStatus status() const { return status_; }
   /// While waiting in WAIT FOR: the message-window text ("Waiting for input 5"), else empty.

@@ -175,4 +175,56 @@ TEST_F(Controller, RuntimeErrorIsAnAcknowledgementMessage) {
   EXPECT_TRUE(r->message_window().ack_pending());
 }
 
+TEST_F(Controller, SetKrlMsgWritesTheWindowWithItsParameter) {
+  auto r = load("kmsg",
+                "DEF KMSG()\n"
+                "  DECL KRLMSG_T MSG\n"
+                "  DECL KRLMSGPAR_T PAR[3]\n"
+                "  DECL KRLMSGOPT_T OPT\n"
+                "  INT H\n"
+                "  MSG.MODUL[] = \"Appl\"\n"
+                "  MSG.NR = 42\n"
+                "  MSG.MSG_TXT[] = \"Part %1 of %2 done\"\n"
+                "  PAR[1].PAR_TYPE = #VALUE\n"
+                "  PAR[1].PAR_INT = 7\n"
+                "  PAR[2].PAR_TYPE = #VALUE\n"
+                "  PAR[2].PAR_TXT[] = \"ten\"\n"
+                "  OPT.VL_STOP = FALSE\n"
+                "  H = SET_KRLMSG(#QUIT, MSG, PAR[], OPT)\n"
+                "END\n");
+  ASSERT_TRUE(r && r->begin({}));
+  ASSERT_TRUE(r->start());
+  ASSERT_TRUE(tick_until(*r, [&] { return r->state() == ProgramState::Ended; }));
+  ASSERT_EQ(r->message_window().messages().size(), 1u);
+  const auto& m = r->message_window().messages()[0];
+  EXPECT_EQ(m.text, "Part 7 of ten done");
+  EXPECT_EQ(m.number, 42);
+  EXPECT_EQ(m.source, "Appl");
+  EXPECT_EQ(m.kind, krcell::system::MessageKind::Ack);
+  EXPECT_EQ(value(*r, "H"), m.handle);
+}
+
+TEST_F(Controller, MsgQuitWaitsForTheAcknowledgement) {
+  // KR C4 programs call the MsgLib helpers with only the text.
+  auto r = load("mq",
+                "DEF MQ()\n"
+                "  INT N\n"
+                "  MsgNotify(\"Hello from KRL\")\n"
+                "  MsgQuit(\"Please acknowledge\")\n"
+                "  N = 1\n"
+                "END\n");
+  ASSERT_TRUE(r && r->begin({}));
+  ASSERT_TRUE(r->start());
+  for (int i = 0; i < 50; ++i) r->step();
+  EXPECT_EQ(r->state(), ProgramState::Running);  // waiting in MsgQuit
+  ASSERT_EQ(r->message_window().messages().size(), 2u);
+  EXPECT_EQ(r->message_window().messages()[0].text, "Hello from KRL");
+  const auto& q = r->message_window().messages()[1];
+  EXPECT_EQ(q.text, "Please acknowledge");
+  EXPECT_EQ(q.kind, krcell::system::MessageKind::Ack);
+  ASSERT_TRUE(r->message_window_mut().confirm(q.handle));
+  ASSERT_TRUE(tick_until(*r, [&] { return r->state() == ProgramState::Ended; }));
+  EXPECT_EQ(value(*r, "N"), 1);
+}
+
 }  // namespace
