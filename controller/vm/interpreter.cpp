@@ -768,33 +768,56 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   }
 
   // INT arithmetic: 32-bit two's complement.
-  L_ADD_I:
+  L_ADD_I : {
     CHECK2(ip->b, ip->c);
-    SET(ip->a, CELL(ip->b) + CELL(ip->c));
+    std::int32_t r;
+    if (__builtin_add_overflow(as_int(CELL(ip->b)), as_int(CELL(ip->c)), &r)) {
+      FAIL(krl::Err::IntOverflow,
+           std::to_string(as_int(CELL(ip->b))) + " + " + std::to_string(as_int(CELL(ip->c))));
+    }
+    SET(ip->a, int_cell(r));
     ++pc;
     NEXT();
-  L_SUB_I:
+  }
+  L_SUB_I : {
     CHECK2(ip->b, ip->c);
-    SET(ip->a, CELL(ip->b) - CELL(ip->c));
+    std::int32_t r;
+    if (__builtin_sub_overflow(as_int(CELL(ip->b)), as_int(CELL(ip->c)), &r)) {
+      FAIL(krl::Err::IntOverflow,
+           std::to_string(as_int(CELL(ip->b))) + " - " + std::to_string(as_int(CELL(ip->c))));
+    }
+    SET(ip->a, int_cell(r));
     ++pc;
     NEXT();
-  L_MUL_I:
+  }
+  L_MUL_I : {
     CHECK2(ip->b, ip->c);
-    SET(ip->a, CELL(ip->b) * CELL(ip->c));
+    std::int32_t r;
+    if (__builtin_mul_overflow(as_int(CELL(ip->b)), as_int(CELL(ip->c)), &r)) {
+      FAIL(krl::Err::IntOverflow,
+           std::to_string(as_int(CELL(ip->b))) + " * " + std::to_string(as_int(CELL(ip->c))));
+    }
+    SET(ip->a, int_cell(r));
     ++pc;
     NEXT();
+  }
   L_DIV_I : {
     CHECK2(ip->b, ip->c);
     const std::int32_t den = as_int(CELL(ip->c));
     if (den == 0) FAIL(krl::Err::DivisionByZeroRt, "");
     const std::int32_t num = as_int(CELL(ip->b));
-    SET(ip->a, int_cell(den == -1 ? static_cast<std::int32_t>(0u - static_cast<std::uint32_t>(num))
-                                  : num / den));
+    if (den == -1 && num == std::numeric_limits<std::int32_t>::min()) {
+      FAIL(krl::Err::IntOverflow, "-2147483648 / -1");
+    }
+    SET(ip->a, int_cell(den == -1 ? -num : num / den));
     ++pc;
     NEXT();
   }
   L_NEG_I:
     CHECK1(ip->b);
+    if (as_int(CELL(ip->b)) == std::numeric_limits<std::int32_t>::min()) {
+      FAIL(krl::Err::IntOverflow, "-(-2147483648)");
+    }
     SET(ip->a, 0u - CELL(ip->b));
     ++pc;
     NEXT();
