@@ -239,10 +239,10 @@ TEST_F(PluginVcan, BusOffAndAutomaticRecovery) {
   }
   EXPECT_TRUE(g->run_until([] { return g->count(IoError::kBusOff) == 1; }, 2000ms));
   EXPECT_TRUE(g->run_until([&] { return g->count(IoError::kDeviceLost) == lost0 + 2; }, 1000ms));
-  g->tick();
-  EXPECT_FALSE(g->img.in_valid(1));
-  EXPECT_FALSE(g->img.in_valid(17));
-  EXPECT_FALSE(g->img.out_valid(9));
+  // The messages come from the bus thread; the image follows at the plugin's next exchange
+  // (one or more ticks later on a loaded machine): wait for it, bounded.
+  EXPECT_TRUE(g->run_until(
+      [] { return !g->img.in_valid(1) && !g->img.in_valid(17) && !g->img.out_valid(9); }, 1000ms));
   EXPECT_EQ(g->host.health(0).devices.back().state, DeviceState::kLost);  // "bus vcan0"
   g->run_until([] { return false; }, 300ms);  // stays down while bus-off
   EXPECT_FALSE(g->img.in_valid(1));
