@@ -204,12 +204,13 @@ void fill_snapshot(const vm::ProgramRun& run, const std::string& program, const 
   s.main_run.line = static_cast<std::int32_t>(mp.line);
   s.advance_run.module = ap.module;
   s.advance_run.line = static_cast<std::int32_t>(ap.line);
-  const auto stack = run.interpreter().call_stack();
-  s.call_depth = static_cast<std::uint8_t>(std::min(stack.size(), s.call_stack.size()));
+  const vm::Interpreter& vm = run.interpreter();
+  s.call_depth = static_cast<std::uint8_t>(std::min(vm.depth(), s.call_stack.size()));
   for (std::size_t k = 0; k < s.call_depth; ++k) {
-    s.call_stack[k].routine = stack[k].routine;
-    s.call_stack[k].module = stack[k].module;
-    s.call_stack[k].line = static_cast<std::int32_t>(stack[k].pos.line);
+    const vm::FrameView f = vm.frame(k);
+    s.call_stack[k].routine = f.routine;
+    s.call_stack[k].module = f.module;
+    s.call_stack[k].line = static_cast<std::int32_t>(f.pos.line);
   }
   s.tool = to_dds(st.tool_c);
   s.base = to_dds(st.base_c);

@@ -117,40 +117,27 @@ class Compiler {
     }
     for (const auto& [an, index, module] : deferred_analog_) compile_analog(an, index, module);
     for (const auto& [trig, index, module] : deferred_triggers_) {
-      const std::size_t codes_before = img_.codes.size();
-      try {
-        img_.triggers[index].code =
-            compile_fragment("$TRIGGER_" + std::to_string(index + 1), module, false, [&] {
-              stmt(trig->action);
-              stmt_start_ = true;
-              emit(Op::RET, 0, 0, 0, 0, trig->action->loc);
-            });
-      } catch (const CompileError& e) {
-        img_.codes.resize(codes_before);
-        code_ = nullptr;
-        img_.triggers[index].unsupported = "TRIGGER on runtime variables (" + e.detail + ")";
-      }
+      TriggerDecl& td = img_.triggers[index];
+      td.code = fragment_or_reason("$TRIGGER_" + std::to_string(index + 1), module, false,
+                                   "TRIGGER", td.unsupported, [&] {
+                                     stmt(trig->action);
+                                     stmt_start_ = true;
+                                     emit(Op::RET, 0, 0, 0, 0, trig->action->loc);
+                                   });
     }
     for (const auto& [expr, index, module] : deferred_cyc_) {
-      const std::size_t codes_before = img_.codes.size();
-      try {
-        img_.cyc_exprs[index].code =
-            compile_fragment("$CYCFLAG_" + std::to_string(index + 1), module, true, [&] {
-              const Operand c = bool_value(expr);
-              emit(Op::RET_VAL, c.ref, 1, 0, 0, expr->loc);
-            });
-      } catch (const CompileError& e) {
-        img_.codes.resize(codes_before);
-        code_ = nullptr;
-        img_.cyc_exprs[index].unsupported = "$CYCFLAG on runtime variables (" + e.detail + ")";
-      }
+      Image::CycExpr& ce = img_.cyc_exprs[index];
+      ce.code = fragment_or_reason("$CYCFLAG_" + std::to_string(index + 1), module, true,
+                                   "$CYCFLAG", ce.unsupported, [&] {
+                                     const Operand c = bool_value(expr);
+                                     emit(Op::RET_VAL, c.ref, 1, 0, 0, expr->loc);
+                                   });
     }
   }
 
   struct DeferredInterrupt {
     const ast::InterruptDeclStmt* decl;
     std::uint32_t index;
-    const RoutineInfo* routine;
   };
 
   /// Compiles `body` as a parameterless code of its own in the given module.
@@ -178,26 +165,42 @@ class Compiler {
     return static_cast<std::int32_t>(img_.codes.size() - 1);
   }
 
+  /// compile_fragment() for a code that may read statics only: a reference to a runtime variable
+  /// of the declaring routine (a CompileError) adds nothing, returns -1 and says why.
+  template <typename F>
+  std::int32_t fragment_or_reason(std::string name, const std::string& module, bool function,
+                                  const char* what, std::string& unsupported, F&& body) {
+    const std::size_t codes_before = img_.codes.size();
+    try {
+      return compile_fragment(std::move(name), module, function, std::forward<F>(body));
+    } catch (const CompileError& e) {
+      img_.codes.resize(codes_before);
+      code_ = nullptr;
+      unsupported = std::string(what) + " on runtime variables (" + e.detail + ")";
+      return -1;
+    }
+  }
+
   void compile_interrupt(const DeferredInterrupt& di) {
     InterruptDecl& decl = img_.interrupts[di.index];
     const std::string tag = std::to_string(di.index + 1);
     const std::size_t codes_before = img_.codes.size();
-    try {
-      decl.cond_code = compile_fragment("$INT_WHEN_" + tag, decl.module, true, [&] {
-        const Operand c = bool_value(di.decl->condition);
-        emit(Op::RET_VAL, c.ref, 1, 0, 0, di.decl->condition->loc);
-      });
-      decl.action_code = compile_fragment("$INT_DO_" + tag, decl.module, false, [&] {
-        stmt(di.decl->action);
-        stmt_start_ = true;
-        emit(Op::RET, 0, 0, 0, 0, di.decl->action->loc);
-      });
-    } catch (const CompileError& e) {
-      // Conditions and arguments on runtime variables of the declaring routine need its frame.
+    decl.cond_code = fragment_or_reason(
+        "$INT_WHEN_" + tag, decl.module, true, "interrupt", decl.unsupported, [&] {
+          const Operand c = bool_value(di.decl->condition);
+          emit(Op::RET_VAL, c.ref, 1, 0, 0, di.decl->condition->loc);
+        });
+    if (decl.cond_code < 0) return;
+    decl.action_code = fragment_or_reason("$INT_DO_" + tag, decl.module, false, "interrupt",
+                                          decl.unsupported, [&] {
+                                            stmt(di.decl->action);
+                                            stmt_start_ = true;
+                                            emit(Op::RET, 0, 0, 0, 0, di.decl->action->loc);
+                                          });
+    if (decl.action_code < 0) {
+      // Both or neither: the condition's code goes too.
       img_.codes.resize(codes_before);
-      code_ = nullptr;
-      decl.cond_code = decl.action_code = -1;
-      decl.unsupported = "interrupt on runtime variables (" + e.detail + ")";
+      decl.cond_code = -1;
     }
   }
 
@@ -752,8 +755,7 @@ class Compiler {
         decl.module = code_->module;
         decl.line = loc.line;
         img_.interrupts.push_back(std::move(decl));
-        deferred_interrupts_.push_back(
-            {d, static_cast<std::uint32_t>(img_.interrupts.size() - 1), routine_});
+        deferred_interrupts_.push_back({d, static_cast<std::uint32_t>(img_.interrupts.size() - 1)});
         emit(Op::INT_DECL, static_cast<std::int32_t>(img_.interrupts.size() - 1), prio.ref, 0, 0,
              loc);
         return;
@@ -1091,40 +1093,34 @@ class Compiler {
   }
 
   void compile_analog(const ast::AnalogStmt* a, std::size_t index, const std::string& module) {
-    const std::size_t codes_before = img_.codes.size();
-    try {
-      img_.cyclic_assigns[index].code =
-          compile_fragment("$ANALOG_" + std::to_string(index + 1), module, false, [&] {
-            Operand v = value_as(a->value, p_.types.real_type());
-            if (a->minimum != nullptr || a->maximum != nullptr) {
-              const Ref bounds = temp(2);
-              const Operand lo = a->minimum ? value_as(a->minimum, p_.types.real_type())
-                                            : constant(float_bits(-1.0), a->loc);
-              const Operand hi = a->maximum ? value_as(a->maximum, p_.types.real_type())
-                                            : constant(float_bits(1.0), a->loc);
-              emit(Op::MOV, bounds, lo.ref, 0, 0, a->loc);
-              emit(Op::MOV, bounds + 1, hi.ref, 0, 0, a->loc);
-              const Ref t = temp(1);
-              emit(Op::CLAMP_R, t, v.ref, bounds, 0, a->loc);
-              v = Operand{t, 1};
-            }
-            const Place dst = place(a->target);
-            const Type* dt = dst.type;
-            const Operand conv =
-                dt && dt->kind == TypeKind::Int ? convert(v, p_.types.real_type(), dt, a->loc) : v;
-            store(dst, conv, a->loc);
-            if (a->analog == ast::AnalogKind::Anout) {
-              emit(Op::CLIP_R, dst.ref, dst.indirect ? 1 : 0, 0, 0, a->loc);
-            }
-            stmt_start_ = true;
-            emit(Op::RET, 0, 0, 0, 0, a->loc);
-          });
-    } catch (const CompileError& e) {
-      img_.codes.resize(codes_before);
-      code_ = nullptr;
-      img_.cyclic_assigns[index].unsupported =
-          "ANIN/ANOUT ON on runtime variables (" + e.detail + ")";
-    }
+    Image::CyclicAssign& ca = img_.cyclic_assigns[index];
+    ca.code = fragment_or_reason(
+        "$ANALOG_" + std::to_string(index + 1), module, false, "ANIN/ANOUT ON", ca.unsupported,
+        [&] {
+          Operand v = value_as(a->value, p_.types.real_type());
+          if (a->minimum != nullptr || a->maximum != nullptr) {
+            const Ref bounds = temp(2);
+            const Operand lo = a->minimum ? value_as(a->minimum, p_.types.real_type())
+                                          : constant(float_bits(-1.0), a->loc);
+            const Operand hi = a->maximum ? value_as(a->maximum, p_.types.real_type())
+                                          : constant(float_bits(1.0), a->loc);
+            emit(Op::MOV, bounds, lo.ref, 0, 0, a->loc);
+            emit(Op::MOV, bounds + 1, hi.ref, 0, 0, a->loc);
+            const Ref t = temp(1);
+            emit(Op::CLAMP_R, t, v.ref, bounds, 0, a->loc);
+            v = Operand{t, 1};
+          }
+          const Place dst = place(a->target);
+          const Type* dt = dst.type;
+          const Operand conv =
+              dt && dt->kind == TypeKind::Int ? convert(v, p_.types.real_type(), dt, a->loc) : v;
+          store(dst, conv, a->loc);
+          if (a->analog == ast::AnalogKind::Anout) {
+            emit(Op::CLIP_R, dst.ref, dst.indirect ? 1 : 0, 0, 0, a->loc);
+          }
+          stmt_start_ = true;
+          emit(Op::RET, 0, 0, 0, 0, a->loc);
+        });
   }
 
   void close_loop() {

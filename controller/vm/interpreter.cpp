@@ -348,7 +348,7 @@ void Interpreter::dispatch_interrupt() {
   }
 }
 
-Interpreter::Resolved Interpreter::resolve(std::string_view path_in) const {
+Interpreter::Resolved Interpreter::resolve(std::string_view path_in, bool main_frame) const {
   Resolved out;
   std::string path;
   for (char ch : path_in) {
@@ -365,7 +365,7 @@ Interpreter::Resolved Interpreter::resolve(std::string_view path_in) const {
   bool have = false;
   std::string module;
   if (!frames_.empty()) {
-    const Frame& f = frames_.back();
+    const Frame& f = main_frame ? frames_.front() : frames_.back();
     const Code& c = img_.codes[static_cast<std::size_t>(f.code)];
     module = c.module;
     for (std::size_t k = 0; k < c.locals.size() && !have; ++k) {
@@ -457,13 +457,19 @@ std::string Interpreter::wait_message() const {
   return t.prefix + (t.has_index ? std::to_string(wait_index_) : std::string()) + t.suffix;
 }
 
+FrameView Interpreter::frame(std::size_t i) const {
+  const Frame& f = frames_[i];
+  const Code& c = img_.codes[static_cast<std::size_t>(f.code)];
+  FrameView v{c.name, c.module, {}};
+  if (!c.pos.empty()) v.pos = c.pos[std::min<std::size_t>(f.pc, c.pos.size() - 1)];
+  return v;
+}
+
 std::vector<FramePos> Interpreter::call_stack() const {
   std::vector<FramePos> out;
-  for (const Frame& f : frames_) {
-    const Code& c = img_.codes[static_cast<std::size_t>(f.code)];
-    FramePos p{c.name, c.module, {}};
-    if (!c.pos.empty()) p.pos = c.pos[std::min<std::size_t>(f.pc, c.pos.size() - 1)];
-    out.push_back(std::move(p));
+  for (std::size_t i = 0; i < frames_.size(); ++i) {
+    const FrameView v = frame(i);
+    out.push_back(FramePos{std::string(v.routine), std::string(v.module), v.pos});
   }
   return out;
 }
@@ -768,39 +774,23 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   }
 
   // INT arithmetic: 32-bit two's complement.
-  L_ADD_I : {
-    CHECK2(ip->b, ip->c);
-    std::int32_t r;
-    if (__builtin_add_overflow(as_int(CELL(ip->b)), as_int(CELL(ip->c)), &r)) {
-      FAIL(krl::Err::IntOverflow,
-           std::to_string(as_int(CELL(ip->b))) + " + " + std::to_string(as_int(CELL(ip->c))));
-    }
-    SET(ip->a, int_cell(r));
-    ++pc;
-    NEXT();
+  // INT +, -, *: two's complement, a result outside the 32-bit range stops with 9004.
+#define INT_ARITH(label, builtin, sym)                                                       \
+  label : {                                                                                  \
+    CHECK2(ip->b, ip->c);                                                                    \
+    std::int32_t r;                                                                          \
+    if (builtin(as_int(CELL(ip->b)), as_int(CELL(ip->c)), &r)) {                             \
+      FAIL(krl::Err::IntOverflow,                                                            \
+           std::to_string(as_int(CELL(ip->b))) + sym + std::to_string(as_int(CELL(ip->c)))); \
+    }                                                                                        \
+    SET(ip->a, int_cell(r));                                                                 \
+    ++pc;                                                                                    \
+    NEXT();                                                                                  \
   }
-  L_SUB_I : {
-    CHECK2(ip->b, ip->c);
-    std::int32_t r;
-    if (__builtin_sub_overflow(as_int(CELL(ip->b)), as_int(CELL(ip->c)), &r)) {
-      FAIL(krl::Err::IntOverflow,
-           std::to_string(as_int(CELL(ip->b))) + " - " + std::to_string(as_int(CELL(ip->c))));
-    }
-    SET(ip->a, int_cell(r));
-    ++pc;
-    NEXT();
-  }
-  L_MUL_I : {
-    CHECK2(ip->b, ip->c);
-    std::int32_t r;
-    if (__builtin_mul_overflow(as_int(CELL(ip->b)), as_int(CELL(ip->c)), &r)) {
-      FAIL(krl::Err::IntOverflow,
-           std::to_string(as_int(CELL(ip->b))) + " * " + std::to_string(as_int(CELL(ip->c))));
-    }
-    SET(ip->a, int_cell(r));
-    ++pc;
-    NEXT();
-  }
+    INT_ARITH(L_ADD_I, __builtin_add_overflow, " + ")
+    INT_ARITH(L_SUB_I, __builtin_sub_overflow, " - ")
+    INT_ARITH(L_MUL_I, __builtin_mul_overflow, " * ")
+#undef INT_ARITH
   L_DIV_I : {
     CHECK2(ip->b, ip->c);
     const std::int32_t den = as_int(CELL(ip->c));

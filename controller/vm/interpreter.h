@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "krl/diagnostics.h"
@@ -42,6 +43,13 @@ struct RuntimeError {
 struct FramePos {
   std::string routine;
   std::string module;
+  CodePos pos;
+};
+
+/// The same without copies: views into the image, valid while it lives.
+struct FrameView {
+  std::string_view routine;
+  std::string_view module;
   CodePos pos;
 };
 
@@ -117,6 +125,8 @@ class Interpreter {
   const RuntimeError& error() const { return error_; }
   std::size_t depth() const { return frames_.size(); }
   std::vector<FramePos> call_stack() const;
+  /// Frame i (0: the program's first) without allocating; i < depth().
+  FrameView frame(std::size_t i) const;
   std::uint64_t instructions() const { return executed_; }
 
   // Cells, for the controller (I/O image, system variables) and for dumps.
@@ -144,7 +154,8 @@ class Interpreter {
     std::uint32_t count = 0;
     const krl::Type* type = nullptr;
   };
-  Resolved resolve(std::string_view path) const;
+  /// `main_frame`: from the program's first frame instead of the current routine (dumps).
+  Resolved resolve(std::string_view path, bool main_frame = false) const;
 
   // For builtins: cell access by absolute address (>= 0 stack, < 0 statics).
   std::uint32_t* cell_at(std::int32_t addr);

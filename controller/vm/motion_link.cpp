@@ -75,10 +75,6 @@ MotionLink::MotionLink(const Image& image, Interpreter& vm, const motion::RobotM
   vel_act_ = var("$VEL_ACT");
   tool_c_ = var("$TOOL_C");
   base_c_ = var("$BASE_C");
-  pos_back_ = var("$POS_BACK");
-  pos_for_ = var("$POS_FOR");
-  axis_back_ = var("$AXIS_BACK");
-  axis_for_ = var("$AXIS_FOR");
   world_ = var("$WORLD");
   nullframe_ = var("$NULLFRAME");
   out_ = var("$OUT");

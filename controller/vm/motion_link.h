@@ -93,7 +93,7 @@ class MotionLink final : public RobotHooks {
   motion::MainRun main_;
   Var vel_axis_, acc_axis_, vel_, acc_, apo_, ori_type_, circ_type_, ipo_mode_, tool_, base_,
       robroot_, singul_, advance_, ov_pro_, mode_op_, pos_act_, axis_act_, vel_act_, tool_c_,
-      base_c_, pos_back_, pos_for_, axis_back_, axis_for_, world_, nullframe_, out_, techin_;
+      base_c_, world_, nullframe_, out_, techin_;
   std::uint32_t out_count_ = 0;
   /// $OUT_C assignments by tag (the index of the entry): output and frozen value.
   std::vector<std::pair<std::int32_t, bool>> out_c_;

@@ -350,16 +350,10 @@ bool ProgramRun::select_line(std::uint32_t line) {
 
 void ProgramRun::tick() {
   const system::RobotTimeNs now = clock_->now();
-  auto& cells = vm_->statics();
-  auto& valid = vm_->statics_valid();
   // 1. inputs: the plugins', then the scripted ones
   if (options_.io) options_.io->inputs(*this);
   while (next_input_ < script_.size() && script_[next_input_].t <= now) {
-    const InputEvent& ev = script_[next_input_++];
-    const StaticVar* var = ev.analog ? anin_var_ : in_var_;
-    cells[var->first + ev.index - 1] =
-        ev.analog ? std::bit_cast<std::uint32_t>(ev.value) : (ev.value != 0.0f ? 1u : 0u);
-    valid[var->first + ev.index - 1] = 1;
+    inject_input(script_[next_input_++]);
   }
   // 2. cyclic evaluations ($TIMER; $CYCFLAG with the interrupt conditions)
   tick_system(now - last_tick_);
@@ -472,8 +466,8 @@ std::string default_robots_dir() {
 
 ProgramPointer ProgramRun::advance_pointer() const {
   if (!vm_ || vm_->depth() == 0) return {};
-  const std::vector<FramePos> st = vm_->call_stack();
-  return ProgramPointer{st.back().module, st.back().pos.line};
+  const FrameView top = vm_->frame(vm_->depth() - 1);
+  return ProgramPointer{std::string(top.module), top.pos.line};
 }
 
 ProgramPointer ProgramRun::main_pointer() const {
@@ -557,88 +551,12 @@ void ProgramRun::write_dump(system::JsonWriter& w, RunEnd end) const {
   w.end_object();
 }
 
-std::optional<std::string> ProgramRun::value_json(const std::string& path_in) const {
+std::optional<std::string> ProgramRun::value_json(const std::string& path) const {
   if (!vm_) return std::nullopt;
-  const std::string path = krl::to_upper_ascii(path_in);
-  std::size_t i = 0;
-  while (i < path.size() &&
-         (std::isalnum(static_cast<unsigned char>(path[i])) || path[i] == '_' || path[i] == '$')) {
-    ++i;
-  }
-  const std::string root = path.substr(0, i);
-  const krl::Type* type = nullptr;
-  const std::uint32_t* cells = nullptr;
-  const std::uint8_t* valid = nullptr;
-  const Code& main = image_->codes[static_cast<std::size_t>(main_code_)];
-  for (const CellName& n : main.locals) {
-    if (n.name != root) continue;
-    const krl::Symbol* s = image_->program->symbol(n.symbol);
-    if (!s) return std::nullopt;
-    type = s->type;
-    cells = vm_->main_frame_cells() + n.first;
-    valid = vm_->main_frame_valid() + n.first;
-  }
-  if (!type) {
-    const StaticVar* v = image_->find_static(root, main_module_);
-    if (!v) v = image_->find_static(root);
-    if (!v || !v->type) return std::nullopt;
-    type = v->type;
-    cells = vm_->statics().data() + v->first;
-    valid = vm_->statics_valid().data() + v->first;
-  }
-  while (i < path.size()) {
-    if (path[i] == '.') {
-      std::size_t j = ++i;
-      while (j < path.size() &&
-             (std::isalnum(static_cast<unsigned char>(path[j])) || path[j] == '_'))
-        ++j;
-      const std::string comp = path.substr(i, j - i);
-      i = j;
-      if (type->kind != krl::TypeKind::Struc) return std::nullopt;
-      std::uint32_t off = 0;
-      const krl::Type* ct = nullptr;
-      for (const auto& c : type->components) {
-        if (c.name == comp) {
-          ct = c.type;
-          break;
-        }
-        off += cell_count(c.type);
-      }
-      if (!ct) return std::nullopt;
-      type = ct;
-      cells += off;
-      valid += off;
-    } else if (path[i] == '[') {
-      if (!type->is_array()) return std::nullopt;
-      std::vector<long> idx;
-      ++i;
-      while (i < path.size() && path[i] != ']') {
-        char* e = nullptr;
-        idx.push_back(std::strtol(path.c_str() + i, &e, 10));
-        i = static_cast<std::size_t>(e - path.c_str());
-        if (i < path.size() && path[i] == ',')
-          ++i;
-        else if (i < path.size() && path[i] != ']')
-          return std::nullopt;
-      }
-      ++i;
-      if (idx.size() != type->ndims) return std::nullopt;
-      std::uint32_t stride = cell_count(type->elem), off = 0;
-      for (int d = type->ndims - 1; d >= 0; --d) {
-        const long k = idx[static_cast<std::size_t>(d)];
-        if (k < 1 || static_cast<std::uint32_t>(k) > type->dims[d]) return std::nullopt;
-        off += static_cast<std::uint32_t>(k - 1) * stride;
-        stride *= type->dims[d];
-      }
-      type = type->elem;
-      cells += off;
-      valid += off;
-    } else {
-      return std::nullopt;
-    }
-  }
+  const Interpreter::Resolved r = vm_->resolve(path, true);
+  if (!r.found) return std::nullopt;
   system::JsonWriter w;
-  write_json(w, type, cells, valid);
+  write_json(w, r.type, vm_->cell_at(r.addr), vm_->valid_at(r.addr));
   return w.str();
 }
 
