@@ -529,6 +529,17 @@ InstanceInfo PluginHost::info(std::size_t i) const {
   return r;
 }
 
+vm::HostFunctions PluginHost::krl_functions() const {
+  vm::HostFunctions out;
+  for (const auto& inst : instances_) {
+    if (!inst->plugin) continue;
+    for (auto& f : inst->plugin->krl_functions()) {
+      if (f) out.push_back(std::move(f));
+    }
+  }
+  return out;
+}
+
 PluginHealth PluginHost::health(std::size_t i) const {
   const Instance& inst = *instances_.at(i);
   PluginHealth h = inst.plugin->health();

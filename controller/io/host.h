@@ -141,6 +141,8 @@ class PluginHost {
   /// Index of an instance by name, or -1.
   int find(const std::string& name) const noexcept;
   const HostOptions& options() const noexcept { return options_; }
+  /// The KRL functions of every configured instance (Plugin::krl_functions), config order.
+  vm::HostFunctions krl_functions() const;
 
  private:
   struct Instance;

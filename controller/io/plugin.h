@@ -81,11 +81,13 @@
 #include "io/image.h"
 #include "io/messages.h"
 #include "io/ownership.h"
+#include "vm/host_functions.h"
 
 namespace krcell::io {
 
 /// Version of the binary interface between the host and plugin shared objects.
-inline constexpr std::uint32_t kPluginAbiVersion = 2;  // 2: DIGIN read requests in IoImage
+// 2: DIGIN read requests in IoImage; 3: Plugin::krl_functions()
+inline constexpr std::uint32_t kPluginAbiVersion = 3;
 
 /// Names of the exported symbols.
 inline constexpr const char* kPluginAbiSymbol = "krcell_io_plugin_abi";
@@ -207,6 +209,10 @@ class Plugin {
   virtual void shutdown() noexcept = 0;
   /// Any non-tick thread.
   virtual PluginHealth health() const = 0;
+  /// KRL functions this plugin offers to programs (vm/host_functions.h), e.g. the vision
+  /// plugin's VISION_CALIB_BASE(n). Asked once after configure(); their call()/poll() run on
+  /// the tick thread and must not block.
+  virtual std::vector<std::shared_ptr<vm::HostFunction>> krl_functions() { return {}; }
 };
 
 /// Type of the exported factory.

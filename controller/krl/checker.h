@@ -10,6 +10,7 @@
 
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "krl/ast.h"
@@ -32,7 +33,8 @@ struct Ctx {
 
 class Checker {
  public:
-  Checker(Program& p, const SourceManager& sm, DiagnosticSink& d);
+  Checker(Program& p, const SourceManager& sm, DiagnosticSink& d,
+          std::span<const std::string> host_prototypes = {});
   void run(std::span<const ast::Module* const> modules);
 
   // ---- linker (linker.cpp) -----------------------------------------------------------------
@@ -140,7 +142,8 @@ class Checker {
 
  private:
   NameMap<std::uint32_t> sysvar_index_;   // name -> system_variables() index
-  NameMap<std::uint32_t> builtin_index_;  // name -> builtin_functions() index
+  NameMap<std::uint32_t> builtin_index_;  // name -> builtins_ index
+  std::vector<BuiltinEntry> builtins_;    // builtin_functions(), then the host functions
   NameMap<const Type*> enum_owner_;       // #VALUE -> first ENUM type declaring it
   struct Pending {
     const ast::StrucDecl* decl;

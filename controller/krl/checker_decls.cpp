@@ -304,7 +304,11 @@ void Checker::declare_var(Ctx& c, const ast::VarDecl* v, bool in_routine) {
       // $CONFIG.DAT of real controllers declares $ACT_GROUP (INT $ACT_GROUP='B0001').
       const bool config_sysvar =
           c.module && c.module->system_data && !in_routine && sysvar_index_.find(n) == nullptr;
-      if (!in_routine && !c.system && !config_sysvar) {
+      // $MACHINE.DAT (a backup's, or `krcell init`'s generated from the robot model) restates
+      // table entries: DECL REAL $SOFTN_END[12] with element lines.
+      const bool machine_sysvar =
+          c.module && c.module->system_data && !in_routine && sysvar_index_.find(n) != nullptr;
+      if (!in_routine && !c.system && !config_sysvar && !machine_sysvar) {
         report(Err::SystemVariableDeclared, dn.name.loc, quoted(dn.name.text));
         continue;
       }
@@ -663,7 +667,7 @@ void Checker::declare_routine(ModuleInfo& m, RoutineInfo& r) {
 // ---- builtins ------------------------------------------------------------------------------
 
 RoutineInfo* Checker::new_builtin(std::uint32_t index, SourceLoc loc) {
-  const BuiltinEntry& b = builtin_functions()[index];
+  const BuiltinEntry& b = builtins_[index];
   const Name n = p.names.intern(b.name);
   if (Symbol* const* s = p.globals.find(n); s != nullptr && (*s)->kind == SymKind::Routine) {
     return &p.routines[(*s)->routine];

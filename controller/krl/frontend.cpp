@@ -110,7 +110,10 @@ void parse_and_check(CheckResult& r, std::size_t first_file, const CheckOptions&
   std::vector<const ast::Module*> mods;
   mods.reserve(r.modules.size());
   for (const auto& m : r.modules) mods.push_back(m.get());
-  r.program = link_and_check(mods, r.sources, r.diags);
+  r.host_prototypes.clear();
+  for (const std::string& h : options.host_prototypes)
+    r.host_prototypes.push_back(to_upper_ascii(h));
+  r.program = link_and_check(mods, r.sources, r.diags, r.host_prototypes);
 }
 
 }  // namespace

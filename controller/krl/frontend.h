@@ -22,6 +22,8 @@ struct CheckOptions {
   bool system_modules = true;
   /// Run the linker and checker (false: lex and parse only).
   bool semantic = true;
+  /// Functions provided by the host or plugins ("EXTFCT INT VISION_CALIB_BASE(INT:IN)").
+  std::vector<std::string> host_prototypes;
 };
 
 struct CheckResult {
@@ -29,6 +31,7 @@ struct CheckResult {
   DiagnosticSink diags;
   std::vector<std::unique_ptr<ast::Module>> modules;  ///< user modules first, then system ones
   std::unique_ptr<Program> program;                   ///< null when semantic checking was off
+  std::vector<std::string> host_prototypes;           ///< CheckOptions' (the Program refers to)
 
   CheckResult();
   ~CheckResult();

@@ -48,15 +48,27 @@ namespace detail {
 
 // ---- Checker: setup and driver -------------------------------------------------------------
 
-Checker::Checker(Program& prog, const SourceManager& sources, DiagnosticSink& d)
+Checker::Checker(Program& prog, const SourceManager& sources, DiagnosticSink& d,
+                 std::span<const std::string> host_prototypes)
     : p(prog), sm(sources), diags(d) {
   const auto sv = system_variables();
   for (std::uint32_t i = 0; i < sv.size(); ++i) {
     sysvar_index_.insert(p.names.intern(sv[i].name), i);
   }
   const auto bf = builtin_functions();
+  builtins_.assign(bf.begin(), bf.end());
   for (std::uint32_t i = 0; i < bf.size(); ++i) {
     builtin_index_.insert(p.names.intern(bf[i].name), i);
+  }
+  // Host functions (vm/host_functions.h) by their prototype; a name the system already has
+  // keeps the system's meaning. The texts outlive the checker (CheckResult keeps them).
+  for (const std::string& proto : host_prototypes) {
+    ProtoSpelling ps;
+    if (!parse_prototype(proto, ps) || ps.name.empty()) continue;
+    if (builtin_index_.find(p.names.intern(ps.name)) != nullptr) continue;
+    builtins_.push_back(BuiltinEntry{ps.name, BuiltinKind::Host, proto});
+    builtin_index_.insert(p.names.intern(ps.name),
+                          static_cast<std::uint32_t>(builtins_.size() - 1));
   }
   n_cycflag_ = p.names.intern("$CYCFLAG");
   n_out_c_ = p.names.intern("$OUT_C");
@@ -103,6 +115,12 @@ void Checker::run(std::span<const ast::Module* const> modules) {
   }
   check_interrupt_only();
   check_file_names();
+  // System variables the controller itself reads or the cell writes (program run mode,
+  // override, mode, pointers to the robot's position) exist whether or not a module names them.
+  for (const char* n : {"$PRO_MODE", "$OV_PRO", "$MODE_OP", "$ADVANCE", "$POS_ACT", "$AXIS_ACT",
+                        "$VEL_ACT", "$TOOL", "$BASE"}) {
+    lookup_system(p.names.intern(n), {});
+  }
 }
 
 // ---- modules -------------------------------------------------------------------------------
@@ -305,9 +323,10 @@ void Checker::check_file_names() {
 // ---- entry point ---------------------------------------------------------------------------
 
 std::unique_ptr<Program> link_and_check(std::span<const ast::Module* const> modules,
-                                        const SourceManager& sources, DiagnosticSink& diags) {
+                                        const SourceManager& sources, DiagnosticSink& diags,
+                                        std::span<const std::string> host_prototypes) {
   auto prog = std::make_unique<Program>();
-  detail::Checker c(*prog, sources, diags);
+  detail::Checker c(*prog, sources, diags, host_prototypes);
   c.run(modules);
   return prog;
 }

@@ -3,6 +3,7 @@
 
 #include <memory>
 #include <span>
+#include <string>
 
 #include "krl/diagnostics.h"
 #include "krl/source.h"
@@ -22,7 +23,11 @@ struct Program;
 /// `diags` (the sink keeps one error per line). Always returns a Program, also after errors:
 /// erroneous expressions have the Error type. The modules are annotated in place (sema_type /
 /// sema_symbol slots, see program.h) and must outlive the Program.
+///
+/// `host_prototypes` ("EXTFCT INT VISION_CALIB_BASE(INT:IN)") declare functions the host or a
+/// plugin provides at run time (vm/host_functions.h); they must outlive the Program.
 std::unique_ptr<Program> link_and_check(std::span<const ast::Module* const> modules,
-                                        const SourceManager& sources, DiagnosticSink& diags);
+                                        const SourceManager& sources, DiagnosticSink& diags,
+                                        std::span<const std::string> host_prototypes = {});
 
 }  // namespace krcell::krl

@@ -114,7 +114,8 @@ struct Param {
   const Symbol* symbol = nullptr;  ///< the parameter's symbol in the routine (null: prototypes)
 };
 
-enum class BuiltinKind : std::uint8_t { None, Plain, Numeric, StringFn, Variadic, Special };
+/// Host: a function offered by the host or a plugin at run time (vm/host_functions.h).
+enum class BuiltinKind : std::uint8_t { None, Plain, Numeric, StringFn, Variadic, Special, Host };
 
 struct RoutineInfo {
   std::uint32_t id = 0;  ///< index in Program::routines

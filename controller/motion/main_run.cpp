@@ -55,6 +55,10 @@ constexpr int kMaxCpSamples = 1000;
 constexpr double kMaxSampleStepDeg = 30;      // larger axis step between path samples: a jump
 constexpr double kMinSpeedFraction = 0.01;    // axis-speed reduction below this: refuse
 constexpr double kFollowMonitorFactor = 1.2;  // runtime $VEL_ACT_MA-like monitoring margin
+// CP blocks: share of an axis' acceleration limit kept for the curvature part q''(s) (ds/dt)^2
+// (the plan bounds it with sampled d2q/ds2); the tangential part q'(s) d2s/dt2 gets the rest.
+constexpr double kCpCurvatureShare = 0.5;
+constexpr double kCurvatureMargin = 1.5;  // sampled d2q/ds2 may miss the peak between samples
 
 bool finite(double v) {
   return std::isfinite(v);
@@ -100,16 +104,16 @@ bool same_plan_input(const MotionRequest& a, const MotionRequest& b) {
   // doubles, three enums padded to 8, three frames, two ints, the vector; x86-64 layout).
   static_assert(sizeof(MotionParams) == 6 * 8 * 2 + 10 * 8 + 8 + 3 * 6 * 8 + 2 * 4 + 24,
                 "MotionParams changed: update same_plan_input()");
-  return a.kind == b.kind && a.relative == b.relative && same(a.target, b.target) &&
-         a.aux.has_value() == b.aux.has_value() && (!a.aux || same(*a.aux, *b.aux)) &&
-         a.ca == b.ca && a.approx == b.approx && p.vel_axis_pct == q.vel_axis_pct &&
-         p.acc_axis_pct == q.acc_axis_pct && p.vel_cp == q.vel_cp && p.vel_ori1 == q.vel_ori1 &&
-         p.vel_ori2 == q.vel_ori2 && p.acc_cp == q.acc_cp && p.acc_ori1 == q.acc_ori1 &&
-         p.acc_ori2 == q.acc_ori2 && p.apo_cdis == q.apo_cdis && p.apo_cori == q.apo_cori &&
-         p.apo_cvel == q.apo_cvel && p.apo_cptp == q.apo_cptp && p.ori == q.ori &&
-         p.circ == q.circ && p.ipo == q.ipo && same(p.tool, q.tool) && same(p.base, q.base) &&
-         same(p.robroot, q.robroot) && p.singul_pos1 == q.singul_pos1 &&
-         p.singul_pos3 == q.singul_pos3;
+  return a.kind == b.kind && a.relative == b.relative && a.relative_tool == b.relative_tool &&
+         same(a.target, b.target) && a.aux.has_value() == b.aux.has_value() &&
+         (!a.aux || same(*a.aux, *b.aux)) && a.ca == b.ca && a.approx == b.approx &&
+         p.vel_axis_pct == q.vel_axis_pct && p.acc_axis_pct == q.acc_axis_pct &&
+         p.vel_cp == q.vel_cp && p.vel_ori1 == q.vel_ori1 && p.vel_ori2 == q.vel_ori2 &&
+         p.acc_cp == q.acc_cp && p.acc_ori1 == q.acc_ori1 && p.acc_ori2 == q.acc_ori2 &&
+         p.apo_cdis == q.apo_cdis && p.apo_cori == q.apo_cori && p.apo_cvel == q.apo_cvel &&
+         p.apo_cptp == q.apo_cptp && p.ori == q.ori && p.circ == q.circ && p.ipo == q.ipo &&
+         same(p.tool, q.tool) && same(p.base, q.base) && same(p.robroot, q.robroot) &&
+         p.singul_pos1 == q.singul_pos1 && p.singul_pos3 == q.singul_pos3;
 }
 
 bool turn_changes(const AxisVector& a, const AxisVector& b) {
@@ -137,6 +141,7 @@ struct Block {
   AxisVector q_start{}, q_end{}, dq{};  // PTP: q = q_start + dq * s
   AxisVector tan_start{}, tan_end{};    // dq/ds at both ends (axis space), for blend limits
   AxisVector acc_limit{};               // axis accelerations allowed in a blend, deg/s^2
+  AxisVector curv_dd{};                 // CP: largest sampled |d2q/ds2| per axis, deg
   CpMotion cp;
   bool ipo_tcp = false;    // $IPO_MODE #TCP
   bool circ_path = false;  // $CIRC_TYPE #PATH (orientation follows the circle)
@@ -176,6 +181,10 @@ struct Block {
   const char* napo_detail = "";
   double t_crit = 0;  // local time where the approximation would start at the earliest
   double t_b = 0, overlap = 0;
+  // Ends of the block's own path segment (for $POS_BACK/$POS_FOR): its start point or the end
+  // of the contour it is entered through, its end point or the start of the contour it leaves
+  // through (axes; the flange pose in $ROBROOT).
+  AxisVector entry_axes{}, exit_axes{};
   // Execution.
   bool started = false;
   double t0 = 0;  // program time of the local time origin
@@ -296,6 +305,7 @@ struct MainRun::Impl {
   AxisVector axes{}, adv_axes{};
   bool configured = false;
   bool stop_req = false;
+  bool fast_stop = false;  // BRAKE F
   double tau = 0, scale = 0;
   double last_max_tcp = 0;  // max_tcp_mm_s of the last tick (used by plan())
   CartesianFollower out_f, aux_f;
@@ -331,7 +341,16 @@ struct MainRun::Impl {
   void finish_profile(Block& b, double l0, double a0);
   void compute_crit(Block& b);
   void try_link(Block& a, Block& b);
-  Eigen::Isometry3d resolve_pose(const Target& t, bool relative, const Eigen::Isometry3d& start);
+  /// Axes of block b at path parameter s (CP: IK with the Status of `near`, nearest turns).
+  AxisVector path_axes(const Block& b, double s, const AxisVector& near) const;
+  // $POS_BACK/$POS_FOR were computed for this executing block, contour state and link count.
+  std::uint32_t pp_block = 0, links = 0, pp_links = 0;
+  bool pp_blend = false;
+  /// A PathPoint of the given axes in the current $BASE/$TOOL.
+  void path_point(const AxisVector& axes, PathPoint& out) const;
+
+  Eigen::Isometry3d resolve_pose(const Target& t, bool relative, const Eigen::Isometry3d& start,
+                                 bool in_tool = false);
 
   // ---- main run ----
   void tick(double ov, double max_tcp);
@@ -346,9 +365,32 @@ struct MainRun::Impl {
     double local = 0;
     if (a.at == BlockAction::At::kEnd) {
       local = b.linked ? b.t_b + 0.5 * b.overlap : b.prof.duration();
+    } else if (a.at == BlockAction::At::kPath) {
+      return b.t0 + path_action_local(b, a);
     }
     local = std::max(0.0, local + a.delay_s);
     return b.t0 + local;
+  }
+  /// Block-local time of a PATH action (manual 8.2); see BlockAction::kPath.
+  double path_action_local(const Block& b, const BlockAction& a) const {
+    const double dur = b.prof.duration();
+    const double len = b.is_cp() ? b.cp.length_mm() : 0.0;
+    const bool to_ptp = b.linked && q.size() > 1 && &q.front() == &b && !q[1].is_cp();
+    // End of the switching range: the exact end point, the approximation start if the robot
+    // goes on as PTP, else (approximated into a CP block) the end of this block's share.
+    const double t_ref = b.linked ? b.t_b + 0.5 * b.overlap : dur;
+    const double range_end = !b.linked ? dur : to_ptp ? b.t_b : dur;
+    double local = 0;
+    if (a.from_start) {
+      local = len > 1e-9 ? b.prof.time_at(std::min(1.0, a.path_mm / len)) : 0.0;
+    } else if (a.path_mm <= 0) {
+      local = len > 1e-9 ? b.prof.time_at(std::max(0.0, 1.0 + a.path_mm / len)) : dur;
+      if (b.linked) local = std::min(local, t_ref);
+    } else {
+      local = b.linked && !to_ptp ? dur + 1e9 : range_end;  // carried on at the end (below)
+    }
+    if (local < 1e8) local = std::clamp(local + a.delay_s, 0.0, range_end);
+    return local;
   }
   void fire_actions(Block& b, bool ending);
   /// One cycle of the $TECHIN correction: towards the request (in the $BASE of the newest
@@ -371,7 +413,15 @@ struct MainRun::Impl {
 // Planning
 
 Eigen::Isometry3d MainRun::Impl::resolve_pose(const Target& t, bool relative,
-                                              const Eigen::Isometry3d& start) {
+                                              const Eigen::Isometry3d& start, bool in_tool) {
+  if (relative && in_tool) {
+    Frame off;
+    double* o[6] = {&off.x, &off.y, &off.z, &off.a, &off.b, &off.c};
+    for (int i = 0; i < 6; ++i) {
+      if (t.has[i]) *o[i] = t.v[i];
+    }
+    return start * to_isometry(off);
+  }
   Frame f = from_isometry(start);
   double* c[6] = {&f.x, &f.y, &f.z, &f.a, &f.b, &f.c};
   for (int i = 0; i < 6; ++i) {
@@ -484,6 +534,8 @@ PlanResult MainRun::Impl::plan(const MotionRequest& r) {
   }
   b.id = next_id++;
   res.block = b.id;
+  b.entry_axes = b.q_start;
+  b.exit_axes = b.q_end;
   // A block cannot be approximated past a block that was ended by no_successor().
   if (!q.empty()) try_link(q.back(), b);
   q.push_back(std::move(b));
@@ -505,7 +557,7 @@ PlanResult MainRun::Impl::plan_ptp(const MotionRequest& r, Block& b) {
     if (!lim.empty()) return {PlanError::kSoftwareLimit, lim, 0};
   } else {
     const Eigen::Isometry3d start_tcp = b.pose_of(kin.forward(adv_axes));
-    const Eigen::Isometry3d pose = resolve_pose(t, r.relative, start_tcp);
+    const Eigen::Isometry3d pose = resolve_pose(t, r.relative, start_tcp, r.relative_tool);
     const Eigen::Isometry3d flange = b.flange_of(pose);
     const SingularityPolicy pol = (p.singul_pos3 == 1 || p.singul_pos1 == 1)
                                       ? SingularityPolicy::kKeepReference
@@ -590,7 +642,7 @@ PlanResult MainRun::Impl::plan_cp(const MotionRequest& r, Block& b) {
     return {PlanError::kCpToAxisTarget, "LIN/CIRC needs a POS, E6POS or FRAME target", 0};
   }
   const Eigen::Isometry3d start = b.pose_of(kin.forward(adv_axes));
-  const Eigen::Isometry3d end = resolve_pose(t, r.relative, start);
+  const Eigen::Isometry3d end = resolve_pose(t, r.relative, start, r.relative_tool);
   const OriType ori = p.ori == OriMode::kConstant ? OriType::kConstant : OriType::kVar;
   CpLimits lim;
   lim.vel_cp_m_s = p.vel_cp;
@@ -610,7 +662,8 @@ PlanResult MainRun::Impl::plan_cp(const MotionRequest& r, Block& b) {
     for (int i = 0; i < 3; ++i) {
       if (aux.has[i] && !finite(aux.v[i])) return {PlanError::kInvalidValue, "auxiliary point", 0};
     }
-    const Eigen::Vector3d auxp = resolve_pose(aux, r.relative, start).translation();
+    const Eigen::Vector3d auxp =
+        resolve_pose(aux, r.relative, start, r.relative_tool).translation();
     if (r.ca && !finite(*r.ca)) return {PlanError::kInvalidValue, "CA", 0};
     ps = CpMotion::plan_circ(start, auxp, end, r.ca, ori, lim, ipo, b.cp);
     if (ps == PathStatus::kOk && p.circ == CircMode::kPath) {
@@ -723,6 +776,7 @@ PlanResult MainRun::Impl::plan_cp(const MotionRequest& r, Block& b) {
         }
         if (k > 1) {
           const double dd = std::abs(d - prev_d[i]) / ds;  // deg per unit s^2
+          b.curv_dd[i] = std::max(b.curv_dd[i], dd);
           if (dd > 1e-9) v = std::min(v, std::sqrt(0.5 * ad.max_acceleration_deg_s2 / dd));
         }
         if (k == 1) b.tan_start[i] = d;
@@ -847,9 +901,21 @@ void MainRun::Impl::try_link(Block& a, Block& b) {
   {
     // The decelerating A and the accelerating B add on each axis (exactly in axis space, to
     // first order through the IK for CP-CP): keep every axis within its acceleration limit
-    // (matters where an axis reverses).
+    // (matters where an axis reverses). A CP block's axis acceleration also has a curvature
+    // part q''(s) ds/dt^2, which its plan keeps below kCpCurvatureShare of the machine data;
+    // the two blocks' parts add to at most that share during the overlap (their speeds add to
+    // at most the larger one), so the tangential parts get the rest.
+    const bool cp = a.is_cp() || b.is_cp();
     for (int i = 0; i < kAxisCount; ++i) {
-      const double lim = std::max(a.acc_limit[i], b.acc_limit[i]);
+      // The curvature part at the blocks' peak speeds (sampled d2q/ds2, with a margin for
+      // the samples), at most the share the plan allows.
+      const double curv = std::max(a.curv_dd[i] * a.prof.peak_velocity() * a.prof.peak_velocity(),
+                                   b.curv_dd[i] * b.v_lim * b.v_lim);
+      const double reserve =
+          cp ? std::min(kCpCurvatureShare * model.axes[i].max_acceleration_deg_s2,
+                        kCurvatureMargin * curv)
+             : 0;
+      const double lim = std::max(0.0, std::max(a.acc_limit[i], b.acc_limit[i]) - reserve);
       const double u = std::clamp(-a.tan_end[i] * a1, -lim, lim);  // A alone is within lim
       const double w = b.tan_start[i];
       if (std::abs(w) < 1e-12) continue;
@@ -863,6 +929,22 @@ void MainRun::Impl::try_link(Block& a, Block& b) {
   a.linked = true;
   a.decided = true;
   finish_profile(b, a.overlap, a2);
+  // The contour runs from A's point at t_b to B's point where A ends.
+  a.exit_axes = path_axes(a, s_b, a.q_end);
+  ++links;
+  b.entry_axes = path_axes(b, b.prof.position(a.overlap), b.q_start);
+}
+
+AxisVector MainRun::Impl::path_axes(const Block& b, double s, const AxisVector& near) const {
+  if (!b.is_cp()) return b.axes_at(s);
+  // #JOINT evaluates with the block's running IK seed: keep it for the main run.
+  const AxisVector seed = b.joint_seed;
+  if (b.ori_joint) b.joint_seed = near;
+  const Eigen::Isometry3d f = b.flange_at(s);
+  b.joint_seed = seed;
+  const IkResult r =
+      kin.solve_nearest(f, kin.status_of(near), near, SingularityPolicy::kKeepReference);
+  return r.status == IkStatus::kOk ? r.axes : near;
 }
 
 // ------------------------------------------------------------------------------------------
@@ -871,7 +953,24 @@ void MainRun::Impl::try_link(Block& a, Block& b) {
 void MainRun::Impl::fire_actions(Block& b, bool ending) {
   for (std::size_t i = 0; i < b.actions.size(); ++i) {
     if (b.fired[i]) continue;
-    const double t = action_time(b, b.actions[i]);
+    const BlockAction& act = b.actions[i];
+    if (ending && act.at == BlockAction::At::kPath && b.linked && q.size() > 1 &&
+        &q.front() == &b && q[1].is_cp()) {
+      // Past the end (approximation middle) of an approximated block: the rest of the distance
+      // runs along the successor, measured from its start point.
+      const double len = b.is_cp() ? b.cp.length_mm() : 0.0;
+      const double rest = act.from_start ? act.path_mm - len : act.path_mm;
+      if (rest > 0 && (act.from_start || act.path_mm > 0)) {
+        BlockAction carried = act;
+        carried.from_start = true;
+        carried.path_mm = rest;
+        b.fired[i] = 1;
+        q[1].actions.push_back(carried);
+        q[1].fired.push_back(0);
+        continue;
+      }
+    }
+    const double t = action_time(b, act);
     if (t <= tau + 1e-12) {
       b.fired[i] = 1;
       emit(MotionEvent::Kind::kAction, b, b.actions[i].tag);
@@ -1024,7 +1123,7 @@ void MainRun::Impl::tick(double ov, double max_tcp) {
   if (q.empty() || !q.front().started) {
     scale = target;  // at rest: nothing to ramp
   } else {
-    const double step = rate * ipo;
+    const double step = rate * ipo * (stop_req && fast_stop ? MainRun::kFastBrakeFactor : 1.0);
     scale = scale < target ? std::min(target, scale + step) : std::max(target, scale - step);
   }
   const double tau_prev = tau;
@@ -1155,6 +1254,33 @@ void MainRun::Impl::update_state() {
   last_tcp = p;
   have_last_tcp = true;
   st.moving = st.path_velocity_m_s > 0 || (!q.empty() && q.front().started && scale > 0);
+  // $POS_BACK/$POS_FOR: the contour when two blocks run, else the executing block's segment.
+  // Recomputed only when the segment changes (another block, a contour begins, a new link).
+  if (!q.empty() && q.front().started) {
+    const Block& a = q.front();
+    const bool blend = q.size() > 1 && q[1].started;
+    if (a.id != pp_block || blend != pp_blend || links != pp_links) {
+      pp_block = a.id;
+      pp_blend = blend;
+      pp_links = links;
+      path_point(blend ? a.exit_axes : a.entry_axes, st.back);
+      path_point(blend ? q[1].entry_axes : a.exit_axes, st.fore);
+    }
+  }
+  // $POS_RET: krcell never leaves the path (stops brake on it; an error stop holds the last
+  // setpoint), so the position where the path was left is the setpoint itself.
+  st.ret.axes = axes;
+  st.ret.pos = st.tcp_base;
+  st.ret.status = st.status;
+  st.ret.turn = st.turn;
+}
+
+void MainRun::Impl::path_point(const AxisVector& a, PathPoint& out) const {
+  out.axes = a;
+  const Eigen::Isometry3d pos = cur_base.inverse() * cur_robroot * kin.forward(a) * cur_tool;
+  out.pos = from_isometry(cur_ipo_tcp ? Eigen::Isometry3d(pos.inverse()) : pos);
+  out.status = kin.status_of(a);
+  out.turn = turn_of(a);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -1164,6 +1290,8 @@ MainRun::MainRun(const RobotModel& model, double ipo_cycle_s)
     : impl_(std::make_unique<Impl>(model, ipo_cycle_s)) {
   impl_->update_state();
   impl_->have_last_tcp = false;
+  impl_->path_point(impl_->axes, impl_->st.back);
+  impl_->path_point(impl_->axes, impl_->st.fore);
 }
 MainRun::~MainRun() = default;
 
@@ -1176,6 +1304,8 @@ void MainRun::set_axes(const AxisVector& axes) {
   impl_->have_last_tcp = false;
   impl_->update_state();
   impl_->have_last_tcp = false;
+  impl_->path_point(impl_->axes, impl_->st.back);
+  impl_->path_point(impl_->axes, impl_->st.fore);
 }
 
 PlanResult MainRun::plan(const MotionRequest& request) {
@@ -1206,6 +1336,10 @@ void MainRun::no_successor() {
   if (b.wants_approx && !b.decided) b.decided = true;  // tick reports it at t_crit
 }
 
+bool MainRun::last_wants_approx() const {
+  return !impl_->q.empty() && impl_->q.back().wants_approx;
+}
+
 const AxisVector& MainRun::advance_axes() const {
   return impl_->adv_axes;
 }
@@ -1230,8 +1364,22 @@ void MainRun::stop() {
   impl_->stop_req = true;
 }
 
+void MainRun::brake(bool fast) {
+  impl_->stop_req = true;
+  impl_->fast_stop = fast;
+}
+
 void MainRun::start() {
   impl_->stop_req = false;
+  impl_->fast_stop = false;
+}
+
+void MainRun::drop_queue() {
+  const bool configured = impl_->configured;
+  reset();
+  impl_->configured = configured;
+  impl_->stop_req = false;
+  impl_->fast_stop = false;
 }
 
 bool MainRun::stopped() const {

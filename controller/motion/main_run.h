@@ -88,6 +88,10 @@ struct SourceRef {
 struct MotionRequest {
   MotionKind kind = MotionKind::kPtp;
   bool relative = false;  ///< PTP_REL / LIN_REL / CIRC_REL (in the current $BASE/$TOOL)
+  /// _REL ... #TOOL: the offset (X, Y, Z and A, B, C) is given in the $TOOL frame of the start
+  /// point: end = start : offset (components not given are 0). Otherwise (#BASE) X, Y, Z are
+  /// added along the $BASE axes and A, B, C to the start's angles.
+  bool relative_tool = false;
   Target target;
   std::optional<Target> aux;  ///< CIRC: auxiliary point (only X, Y, Z are used)
   std::optional<double> ca;   ///< CIRC: circular angle CA, degrees
@@ -122,10 +126,17 @@ struct PlanResult {
 /// approximation turned out impossible) and triggers (DISTANCE 0 = start point, 1 = end point
 /// or middle of the approximation, then shifted by delay_s, which may be negative).
 struct BlockAction {
-  enum class At : std::uint8_t { kStart, kEnd };
+  /// kPath (TRIGGER WHEN PATH, manual 8.2, LIN/CIRC only): `path_mm` from the end point (or
+  /// the approximation middle) along the path, negative back as far as the start (or the start
+  /// of its approximation), positive forward through approximated successors as far as the
+  /// next exact positioning point; then shifted by delay_s within that range. A CP-PTP
+  /// approximation ends the range at its start; a BCO run fires them at its end point.
+  enum class At : std::uint8_t { kStart, kEnd, kPath };
   At at = At::kEnd;
   double delay_s = 0;
-  std::uint32_t tag = 0;  ///< chosen by the VM; comes back in MotionEvent::tag
+  std::uint32_t tag = 0;    ///< chosen by the VM; comes back in MotionEvent::tag
+  double path_mm = 0;       ///< kPath: the distance
+  bool from_start = false;  ///< kPath carried into a successor: path_mm from its start point
 };
 
 /// What happened in one tick.
@@ -146,6 +157,13 @@ struct MotionEvent {
   std::string detail;
 };
 
+/// A position of the path as the interrupt system variables give it (manual 7.2, Table 16).
+struct PathPoint {
+  AxisVector axes{};         ///< $AXIS_..., degrees
+  Frame pos;                 ///< $POS_...: TCP in the executing block's $BASE (like $POS_ACT)
+  int status = 0, turn = 0;  ///< of axes
+};
+
 /// The robot's state after a tick.
 struct MotionState {
   AxisVector axes{};                                         ///< $AXIS_ACT, degrees
@@ -157,6 +175,15 @@ struct MotionState {
   bool moving = false;
   std::optional<SourceRef> main_run;  ///< block being executed (main-run pointer), if any
   Frame tool_c, base_c;               ///< $TOOL_C / $BASE_C of the executing (or last) block
+  /// $POS_BACK/$AXIS_BACK and $POS_FOR/$AXIS_FOR: start and end of the current path segment.
+  /// A block alone: from its start point (or the end of the approximation contour it was
+  /// entered through) to its end point (or the start of the contour it leaves through); in an
+  /// approximation contour: the contour's start and end (manual Fig. 43/44, "dependent on the
+  /// location of the main run"). At rest they keep the last block's values.
+  PathPoint back, fore;
+  /// $POS_RET/$AXIS_RET: where the robot left the path. krcell never leaves it (stop, HALT and
+  /// BRAKE brake on the path, an error stop holds the last setpoint), so this is the setpoint.
+  PathPoint ret;
 };
 
 /// Advance run planner and main run interpolator of one robot.
@@ -185,6 +212,8 @@ class MainRun {
   /// waits: the last planned block cannot be approximated (it gets an exact stop, and its
   /// approximation-impossible message if it was approximated). Cleared by the next plan().
   void no_successor();
+  /// The last queued block asks for approximate positioning (stepping in #CSTEP).
+  bool last_wants_approx() const;
   /// End point of the last planned block (axes and Status/Turn); the current axes if none.
   const AxisVector& advance_axes() const;
   /// Whether any motion has been planned since start-up or the last reset() (the first motion
@@ -217,8 +246,16 @@ class MainRun {
   /// Stop key / HALT / error stop: brake on the path (ramp with the blocks' deceleration);
   /// the queue stays, start() resumes on the path.
   void stop();
+  /// BRAKE / BRAKE F of an interrupt routine (manual 7.3): stop() with the programmed ramp, or
+  /// (`fast`) with the time scale ramped down kFastBrakeFactor times faster (shortest stop that
+  /// stays on the path); start() ends it.
+  void brake(bool fast);
+  static constexpr double kFastBrakeFactor = 3.0;
   void start();
   bool stopped() const;
+  /// RESUME after BRAKE: drops every queued block like reset(), but the robot stays configured
+  /// (the next motion may be a LIN from where it braked) and the stop request ends.
+  void drop_queue();
   /// Program reset or cancel: brakes immediately and drops every queued block; the robot stays
   /// where it is and the advance-run position becomes the current position.
   void reset();

@@ -40,6 +40,8 @@ constexpr Named kNames[] = {
     {"SET_KRLMSG", BuiltinId::SetKrlMsg},
     {"EXISTS_KRLMSG", BuiltinId::ExistsKrlMsg},
     {"CLEAR_KRLMSG", BuiltinId::ClearKrlMsg},
+    {"SET_KRLDLG", BuiltinId::SetKrlDlg},
+    {"EXISTS_KRLDLG", BuiltinId::ExistsKrlDlg},
     {"VARSTATE", BuiltinId::VarState},
 };
 
@@ -119,16 +121,23 @@ const std::uint32_t* valid_cell(Interpreter& vm, std::int32_t addr, std::int32_t
   return v && *v ? vm.cell_at(p) : nullptr;
 }
 
-/// SET_KRLMSG (KSS 8 message system): the message text with %1..%3 replaced by the parameters.
-/// Layouts as declared in $OPERATE.DAT: KRLMSG_T {MODUL[24], NR, MSG_TXT[80]},
+/// The text of a KSS 8 message (Set_KrlMsg, Set_KrlDlg): MSG_TXT with %1..%3 replaced by the
+/// parameters. Layouts as declared in $OPERATE.DAT: KRLMSG_T {MODUL[24], NR, MSG_TXT[80]},
 /// KRLMSGPAR_T {PAR_TYPE, PAR_TXT[26], PAR_INT, PAR_REAL, PAR_BOOL} (30 cells).
-std::int32_t set_krlmsg(Interpreter& vm, std::uint32_t kind_ordinal, std::int32_t msg,
-                        std::int32_t pars, std::int32_t par_cells) {
-  system::MessageWindow* w = vm.message_window();
-  if (w == nullptr) return -1;
-  const std::string module = chars_at(vm, msg, 0, 24);
+struct KrlMsgText {
+  std::string module;
+  std::int32_t number = 0;
+  std::string text;
+};
+
+KrlMsgText krlmsg_text(Interpreter& vm, std::int32_t msg, std::int32_t pars,
+                       std::int32_t par_cells) {
+  KrlMsgText out;
+  out.module = chars_at(vm, msg, 0, 24);
   const std::uint32_t* nr = valid_cell(vm, msg, 24);
-  std::string text = chars_at(vm, msg, 25, 80);
+  out.number = nr ? static_cast<std::int32_t>(*nr) : 0;
+  std::string& text = out.text;
+  text = chars_at(vm, msg, 25, 80);
   constexpr std::int32_t kPar = 30;
   for (std::int32_t i = 0; i < 3 && (i + 1) * kPar <= par_cells; ++i) {
     const std::int32_t base = i * kPar;
@@ -151,12 +160,69 @@ std::int32_t set_krlmsg(Interpreter& vm, std::uint32_t kind_ordinal, std::int32_
       at += value.size();
     }
   }
-  // EKRLMSGTYPE NOTIFY, STATE, QUIT, WAITING, DIALOG
+  return out;
+}
+
+/// KRLMSGOPT_T {VL_STOP, CLEAR_P_RESET, CLEAR_P_SAW, LOG_TO_DB}: Clear_P_Reset, TRUE unless
+/// the program set it FALSE.
+bool clear_on_reset(Interpreter& vm, const Arg& opt) {
+  if (opt.count < 2) return true;
+  const std::uint32_t* c = valid_cell(vm, static_cast<std::int32_t>(opt.value), 1);
+  return c == nullptr || *c != 0;
+}
+
+/// SET_KRLMSG(type, msg, par[], opt): the message into the window; its handle, -1 on error.
+std::int32_t set_krlmsg(Interpreter& vm, std::uint32_t kind_ordinal, std::int32_t msg,
+                        std::int32_t pars, std::int32_t par_cells, const Arg& opt) {
+  system::MessageWindow* w = vm.message_window();
+  if (w == nullptr) return -1;
+  // EKRLMSGTYPE NOTIFY, STATE, QUIT, WAITING, DIALOG. A dialog needs its soft keys: it is
+  // shown by SET_KRLDLG, so SET_KRLMSG(#DIALOG, ...) is refused (-1) like a wrong type.
+  if (kind_ordinal == 5) return -1;
+  KrlMsgText m = krlmsg_text(vm, msg, pars, par_cells);
   system::MessageKind kind = system::MessageKind::Notify;
   if (kind_ordinal == 2 || kind_ordinal == 4) kind = system::MessageKind::State;
   if (kind_ordinal == 3) kind = system::MessageKind::Ack;
-  if (kind_ordinal == 5) kind = system::MessageKind::Dialog;
-  return w->add(kind, nr ? static_cast<std::int32_t>(*nr) : 0, module, vm.now(), text);
+  const std::int32_t h = w->add(kind, m.number, std::move(m.module), vm.now(), std::move(m.text));
+  // Notifications stay until the operator removes them (not by a program reset).
+  if (kind != system::MessageKind::Notify && clear_on_reset(vm, opt)) w->set_clear_on_reset(h);
+  return h;
+}
+
+/// SET_KRLDLG(msg, par[], softkeys[], opt): a dialog with up to 7 soft keys,
+/// KRLMSGDLGSK_T {SK_TYPE, SK_TXT[10]} (11 cells); a key of type #EMPTY (or unset) is not shown.
+/// Returns the handle, -1 if the dialog cannot be shown (see MessageWindow::add_dialog).
+std::int32_t set_krldlg(Interpreter& vm, std::int32_t msg, std::int32_t pars,
+                        std::int32_t par_cells, std::int32_t keys, std::int32_t key_cells) {
+  system::MessageWindow* w = vm.message_window();
+  if (w == nullptr) return -1;
+  KrlMsgText m = krlmsg_text(vm, msg, pars, par_cells);
+  constexpr std::int32_t kKey = 11;
+  std::vector<std::string> softkeys;
+  for (std::int32_t i = 0; i < 7 && (i + 1) * kKey <= key_cells; ++i) {
+    const std::uint32_t* type = valid_cell(vm, keys, i * kKey);
+    // KRLMSGPARTYPE_T VALUE, KEY, EMPTY: #KEY names a text of the message database, which
+    // krcell does not have, so the key itself is shown.
+    softkeys.push_back(type == nullptr || *type == 3 ? std::string()
+                                                     : chars_at(vm, keys, i * kKey + 1, 10));
+  }
+  // A dialog is always removed by a program reset (KSS: Clear_P_Reset is TRUE for dialogs).
+  const std::int32_t h = w->add_dialog(m.number, std::move(m.module), vm.now(), std::move(m.text),
+                                       std::move(softkeys));
+  if (h > 0) w->set_clear_on_reset(h);
+  return h;
+}
+
+/// Writes an INT into a by-reference argument (one cell).
+bool set_int_arg(Interpreter& vm, const Arg& a, std::int32_t v) {
+  if (a.count < 1) return false;
+  const auto p = static_cast<std::int32_t>(a.value);
+  std::uint32_t* c = vm.cell_at(p);
+  if (c == nullptr) return false;
+  vm.note_write(p);  // a data-list variable is persisted
+  *c = static_cast<std::uint32_t>(v);
+  *vm.valid_at(p) = 1;
+  return true;
 }
 
 char upper(char c) {
@@ -266,8 +332,9 @@ std::string_view builtin_name(BuiltinId id) {
   return "?";
 }
 
-bool builtin_arg_by_ref(BuiltinId, std::size_t) {
-  return false;
+bool builtin_arg_by_ref(BuiltinId id, std::size_t index) {
+  // EXISTS_KRLDLG(handle, answer:OUT) writes the soft key number.
+  return id == BuiltinId::ExistsKrlDlg && index == 1;
 }
 
 const krl::Type* builtin_arg_type(BuiltinId id, std::size_t index, const krl::TypeTable& types) {
@@ -324,7 +391,29 @@ bool run_builtin(Interpreter& vm, BuiltinId id, std::uint32_t* args, std::uint8_
       const Arg kind = arg(args, args_valid, 0), msg = arg(args, args_valid, 1),
                 pars = arg(args, args_valid, 2);
       return int_result(set_krlmsg(vm, kind.value, static_cast<std::int32_t>(msg.value),
-                                   static_cast<std::int32_t>(pars.value), pars.count));
+                                   static_cast<std::int32_t>(pars.value), pars.count,
+                                   arg(args, args_valid, 3)));
+    }
+    case BuiltinId::SetKrlDlg: {
+      const Arg msg = arg(args, args_valid, 0), pars = arg(args, args_valid, 1),
+                keys = arg(args, args_valid, 2);
+      return int_result(set_krldlg(vm, static_cast<std::int32_t>(msg.value),
+                                   static_cast<std::int32_t>(pars.value), pars.count,
+                                   static_cast<std::int32_t>(keys.value), keys.count));
+    }
+    case BuiltinId::ExistsKrlDlg: {
+      // TRUE while the dialog is open; once answered FALSE with the soft key number (1..7) in
+      // the OUT parameter; FALSE with 0 for a dialog that is gone unanswered (cleared, reset).
+      const system::MessageWindow* w = vm.message_window();
+      std::int32_t key = 0;
+      const system::DialogState st = w ? w->dialog_state(static_cast<std::int32_t>(args[0]), &key)
+                                       : system::DialogState::Unknown;
+      if (st == system::DialogState::Open) return bool_result(true);
+      if (!set_int_arg(vm, arg(args, args_valid, 1), key)) {
+        vm.fail(krl::Err::CodegenInternal, "EXISTS_KRLDLG answer argument");
+        return false;
+      }
+      return bool_result(false);
     }
     case BuiltinId::ExistsKrlMsg: {
       const system::MessageWindow* w = vm.message_window();

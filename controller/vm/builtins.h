@@ -35,6 +35,8 @@ enum class BuiltinId : std::int32_t {
   SetKrlMsg,
   ExistsKrlMsg,
   ClearKrlMsg,
+  SetKrlDlg,
+  ExistsKrlDlg,
   GeoOp,  ///< the geometric operator ':' (not callable by name)
 };
 

@@ -138,7 +138,23 @@ class Compiler {
   struct DeferredInterrupt {
     const ast::InterruptDeclStmt* decl;
     std::uint32_t index;
+    /// Runtime variables of the declaring routine (symbol id, cell, by reference): a condition
+    /// on them reads them through addresses bound at run time (InterruptDecl::outer).
+    std::vector<std::tuple<std::uint32_t, std::uint32_t, bool>> locals;
   };
+
+  /// First thing in an interrupt fragment's body: the declaring routine's runtime variables
+  /// become by-reference cells 0..n-1 of the fragment (addresses filled in by the interpreter).
+  void bind_outer_locals(const DeferredInterrupt& di) {
+    InterruptDecl& decl = img_.interrupts[di.index];
+    decl.outer.clear();
+    std::uint32_t j = 0;
+    for (const auto& [sym, cell, by_ref] : di.locals) {
+      local_[sym] = Local{j++, true};
+      decl.outer.emplace_back(cell, by_ref);
+    }
+    temp_base_ = next_temp_ = max_cells_ = j;
+  }
 
   /// Compiles `body` as a parameterless code of its own in the given module.
   template <typename F>
@@ -187,12 +203,14 @@ class Compiler {
     const std::size_t codes_before = img_.codes.size();
     decl.cond_code = fragment_or_reason(
         "$INT_WHEN_" + tag, decl.module, true, "interrupt", decl.unsupported, [&] {
+          bind_outer_locals(di);
           const Operand c = bool_value(di.decl->condition);
           emit(Op::RET_VAL, c.ref, 1, 0, 0, di.decl->condition->loc);
         });
     if (decl.cond_code < 0) return;
     decl.action_code = fragment_or_reason("$INT_DO_" + tag, decl.module, false, "interrupt",
                                           decl.unsupported, [&] {
+                                            bind_outer_locals(di);
                                             stmt(di.decl->action);
                                             stmt_start_ = true;
                                             emit(Op::RET, 0, 0, 0, 0, di.decl->action->loc);
@@ -274,6 +292,12 @@ class Compiler {
       for (std::string_view n : kMotionVars) {
         if (s.name == n) system_static(s.name, s.type);
       }
+    }
+    // $POS_INT/$AXIS_INT are copies of $POS_ACT/$AXIS_ACT (same types) made by the interpreter.
+    for (const auto& [intv, act] : {std::pair<std::string, std::string>{"$POS_INT", "$POS_ACT"},
+                                    {"$AXIS_INT", "$AXIS_ACT"}}) {
+      auto it = sys_static_.find(intv);
+      if (it != sys_static_.end()) system_static(act, img_.statics[it->second].type);
     }
     for (const Symbol& s : p_.symbols) {
       if (s.kind != SymKind::Variable && s.kind != SymKind::Constant) continue;
@@ -593,6 +617,9 @@ class Compiler {
         if (root == "$ANOUT") {
           // Manual 5.5.1: values beyond +-1.0 are cut off.
           emit(Op::CLIP_R, pl.ref, pl.indirect ? 1 : 0, 0, 0, loc);
+        } else if (root == "$ADVANCE" && routine_ != nullptr && !pl.indirect) {
+          // Manual 7.4: $ADVANCE=0 stops the advance run; not in interrupt programs (7.2).
+          emit(Op::ADV_SET, pl.ref, 0, 0, 0, loc);
         } else if (root == "$CYCFLAG" && routine_ != nullptr) {
           const auto* ix = ast::dyn_cast<ast::IndexExpr>(a->target);
           if (ix && ix->indices.size() == 1 && ix->indices[0]) {
@@ -609,8 +636,9 @@ class Compiler {
         const auto* c = ast::dyn_cast<ast::CallStmt>(s);
         if (c->callee.upper == "PULSE" && c->args.size() == 3 && c->args[0] && c->args[1] &&
             c->args[2]) {
-          // PULSE (output, level, seconds), manual 5.4: stops the advance run.
-          advance_stop(loc, true);
+          // PULSE (output, level, seconds), manual 5.4: stops the advance run, unless CONTINUE
+          // comes immediately before it.
+          advance_stop(loc, false);
           const Place out = place(c->args[0]);
           Ref addr = out.ref;
           if (!out.indirect) {
@@ -755,7 +783,17 @@ class Compiler {
         decl.module = code_->module;
         decl.line = loc.line;
         img_.interrupts.push_back(std::move(decl));
-        deferred_interrupts_.push_back({d, static_cast<std::uint32_t>(img_.interrupts.size() - 1)});
+        deferred_interrupts_.push_back(
+            {d, static_cast<std::uint32_t>(img_.interrupts.size() - 1), {}});
+        if (!d->global && routine_ != nullptr) {
+          // Manual 7.1: valid at and below the declaring level, so its runtime variables exist
+          // whenever the condition is evaluated.
+          for (const auto& [sym, l] : local_) {
+            deferred_interrupts_.back().locals.emplace_back(sym, l.cell, l.by_ref);
+          }
+          std::sort(deferred_interrupts_.back().locals.begin(),
+                    deferred_interrupts_.back().locals.end());
+        }
         emit(Op::INT_DECL, static_cast<std::int32_t>(img_.interrupts.size() - 1), prio.ref, 0, 0,
              loc);
         return;
@@ -769,13 +807,17 @@ class Compiler {
         return;
       }
       case K::Brake:
+        emit(Op::BRAKE, ast::dyn_cast<ast::BrakeStmt>(s)->fast ? 1 : 0, 0, 0, 0, loc);
+        return;
       case K::Resume:
-        fail(loc, "interrupt statement (interrupts are not part of this version)");
+        emit(Op::RESUME, 0, 0, 0, 0, loc);
+        return;
       case K::Trigger: {
         const auto* t = ast::dyn_cast<ast::TriggerStmt>(s);
-        if (t->trigger != ast::TriggerKind::Distance) fail(loc, "TRIGGER WHEN PATH");
         if (t->position == nullptr || t->action == nullptr) fail(loc, "incomplete TRIGGER");
-        const Operand pos = value_as(t->position, p_.types.int_type());
+        const bool path = t->trigger == ast::TriggerKind::Path;
+        const Operand pos =
+            value_as(t->position, path ? p_.types.real_type() : p_.types.int_type());
         Operand delay{0, 0};
         if (t->delay != nullptr) {
           delay = value_as(t->delay, p_.types.real_type());
@@ -783,7 +825,9 @@ class Compiler {
           delay = constant(float_bits(0.0), loc);
         }
         TriggerDecl td;
-        td.call = t->action->kind == ast::StmtKind::Call;
+        // A subprogram call runs like an interrupt routine; PULSE is an output (at once).
+        td.call = t->action->kind == ast::StmtKind::Call &&
+                  ast::dyn_cast<ast::CallStmt>(t->action)->callee.upper != "PULSE";
         if (const auto* pl = ast::dyn_cast<ast::IntLit>(t->priority)) {
           td.prio = static_cast<std::int32_t>(pl->value);
         } else if (const auto* u = ast::dyn_cast<ast::UnaryExpr>(t->priority)) {
@@ -795,7 +839,7 @@ class Compiler {
         img_.triggers.push_back(std::move(td));
         deferred_triggers_.emplace_back(t, img_.triggers.size() - 1, code_->module);
         emit(Op::TRIGGER, static_cast<std::int32_t>(img_.triggers.size() - 1), pos.ref, delay.ref,
-             0, loc);
+             path ? 1 : 0, loc);
         return;
       }
       case K::Analog:
@@ -1084,8 +1128,25 @@ class Compiler {
       emit(Op::CYC_ASSIGN, static_cast<std::int32_t>(*key), 0, 1, 0, a->loc);
       return;
     }
-    if (a->delay != nullptr) fail(a->loc, "ANOUT ON with DELAY");
+    double delay_s = 0;
+    if (a->delay != nullptr) {
+      // Manual 5.5.1: DELAY=t seconds, + delayed, - set early (a constant).
+      const ast::Expr* d = a->delay;
+      double sign = 1;
+      if (const auto* u = ast::dyn_cast<ast::UnaryExpr>(d); u && u->op == ast::UnaryOp::Neg) {
+        sign = -1;
+        d = u->operand;
+      }
+      if (const auto* il = ast::dyn_cast<ast::IntLit>(d)) {
+        delay_s = sign * static_cast<double>(il->value);
+      } else if (const auto* rl = ast::dyn_cast<ast::RealLit>(d)) {
+        delay_s = sign * rl->value;
+      } else {
+        fail(a->delay->loc, "ANOUT ON ... DELAY with a value that is not a constant");
+      }
+    }
     img_.cyclic_assigns.push_back({-1, anout, {}});
+    img_.cyclic_assigns.back().delay_s = delay_s;
     const std::size_t index = img_.cyclic_assigns.size() - 1;
     deferred_analog_.emplace_back(a, index, code_->module);
     emit(Op::CYC_ASSIGN, static_cast<std::int32_t>(*key), static_cast<std::int32_t>(index), 0, 0,
@@ -1252,6 +1313,11 @@ class Compiler {
     }
     if (s->kind == SymKind::SystemVar) {
       const StaticVar& sv = system_static(s->name, s->type);
+      // A static read of $DIGIN1..6: the strobe latches one coherent word first (digin plugin).
+      if (const std::string_view n = s->name;
+          n.size() == 7 && n.substr(0, 6) == "$DIGIN" && n[6] >= '1' && n[6] <= '6') {
+        emit(Op::DIGIN_READ, n[6] - '0', static_ref(sv.first), 0, 0, loc);
+      }
       return Place{false, static_ref(sv.first), s->type};
     }
     if (s->kind == SymKind::Signal) {
@@ -1450,6 +1516,11 @@ class Compiler {
     const std::uint32_t cap = cell_count(dst.type);
     const std::uint32_t n = st->kind == TypeKind::String ? st->length : cell_count(st);
     const std::uint32_t copy = std::min(cap, n);
+    if (n > cap && cap > 0 && st->kind != TypeKind::String) {
+      // A longer CHAR array (literals are checked by the checker, 8450): its current text must
+      // fit, else 9010 at run time.
+      emit(Op::STR_FITS, ref_add(v.ref, cap), 0, 0, 0, loc);
+    }
     if (copy > 0) {
       if (dst.indirect) {
         emit(Op::STOREA, dst.ref, v.ref, static_cast<std::int32_t>(copy), 0, loc);
@@ -1744,6 +1815,7 @@ class Compiler {
     }
     const RoutineInfo* r = &p_.routines[s->routine];
     if (r->prototype && r->impl) r = r->impl;
+    if (r->builtin == BuiltinKind::Host) return call_host(*r, args, loc, result_type);
     if (r->builtin != BuiltinKind::None) return call_builtin(*r, args, loc, result_type);
     const std::int32_t code = img_.routine_code[r->id];
     const std::uint32_t result_cells = r->function ? cell_count(r->return_type) : 0;
@@ -1821,6 +1893,95 @@ class Compiler {
     return Operand{result, result_cells};
   }
 
+  static bool host_kind(const Type* t, HostValue::Kind& k) {
+    if (t == nullptr) return false;
+    switch (t->kind) {
+      case TypeKind::Int:
+        k = HostValue::Kind::Int;
+        return true;
+      case TypeKind::Real:
+        k = HostValue::Kind::Real;
+        return true;
+      case TypeKind::Bool:
+        k = HostValue::Kind::Bool;
+        return true;
+      case TypeKind::Char:
+        k = HostValue::Kind::Char;
+        return true;
+      default:
+        if (t->is_char_array()) {
+          k = HostValue::Kind::String;
+          return true;
+        }
+        return false;
+    }
+  }
+
+  /// A builtin's or host function's argument passed by address: the place itself, or the value
+  /// in temporaries; with its cell count.
+  std::pair<Operand, std::int32_t> arg_by_address(const ast::Expr* a) {
+    const Type* at = type_of(a);
+    if (is_place(a)) {
+      return {Operand{address_of(place(a), a->loc), 1}, static_cast<std::int32_t>(cell_count(at))};
+    }
+    const Operand v = value(a);
+    return {Operand{address_of(Place{false, v.ref, at}, a->loc), 1},
+            static_cast<std::int32_t>(v.cells)};
+  }
+
+  /// A function of the host or a plugin (vm/host_functions.h): arguments as for builtins, two
+  /// cells each (a value and -1, or the address of a string and its cell count).
+  Operand call_host(const RoutineInfo& r, std::span<ast::Expr* const> args, SourceLoc loc,
+                    const Type* result_type) {
+    Image::HostCall hc;
+    hc.name = std::string(r.name);
+    hc.function = r.function;
+    if (r.function && (!host_kind(r.return_type, hc.ret) || hc.ret == HostValue::Kind::String ||
+                       hc.ret == HostValue::Kind::Char)) {
+      fail(loc, "host function " + hc.name + ": return type not INT, REAL or BOOL");
+    }
+    std::vector<std::pair<Operand, std::int32_t>> parts;
+    for (std::size_t i = 0; i < r.params.size(); ++i) {
+      const Param& prm = r.params[i];
+      HostValue::Kind k{};
+      if (prm.mode != ParamMode::In || !host_kind(prm.type, k)) {
+        fail(loc, "host function " + hc.name + ": parameter " + std::to_string(i + 1) +
+                      " must be IN of INT, REAL, BOOL, CHAR or CHAR[]");
+      }
+      if (i >= args.size() || args[i] == nullptr)
+        fail(loc, "omitted argument " + std::to_string(i + 1));
+      hc.params.push_back(k);
+      const ast::Expr* a = args[i];
+      if (k == HostValue::Kind::String) {
+        parts.push_back(arg_by_address(a));
+      } else {
+        parts.emplace_back(value_as(a, prm.type), -1);
+      }
+    }
+    const Ref base = temp(static_cast<std::uint32_t>(std::max<std::size_t>(1, parts.size()) * 2));
+    std::uint32_t off = 0;
+    for (const auto& [v, n] : parts) {
+      emit(Op::MOV, base + static_cast<Ref>(off), v.ref, 0, 0, loc);
+      emit(Op::CONST, base + static_cast<Ref>(off + 1), n, 0, 0, loc);
+      off += 2;
+    }
+    const std::uint32_t rc = result_type ? cell_count(result_type) : 0;
+    const Ref result = temp(std::max<std::uint32_t>(1, rc));
+    // The host acts on the cell (a camera image at the robot's pose, I/O): the robot stands
+    // still at the programmed point first, unless CONTINUE.
+    advance_stop(loc, false);
+    std::int32_t index = -1;
+    for (std::size_t i = 0; i < img_.host_calls.size(); ++i) {
+      if (img_.host_calls[i].name == hc.name) index = static_cast<std::int32_t>(i);
+    }
+    if (index < 0) {
+      img_.host_calls.push_back(std::move(hc));
+      index = static_cast<std::int32_t>(img_.host_calls.size() - 1);
+    }
+    emit(Op::CALL_HOST, index, base, result, static_cast<std::int32_t>(parts.size()), loc);
+    return Operand{result, rc};
+  }
+
   Operand call_builtin(const RoutineInfo& r, std::span<ast::Expr* const> args, SourceLoc loc,
                        const Type* result_type) {
     const BuiltinId id = builtin_id(r.name, args.empty() ? nullptr : type_of(args[0]));
@@ -1835,17 +1996,7 @@ class Compiler {
       const bool ref = builtin_arg_by_ref(id, i) || at->is_array() ||
                        at->kind == TypeKind::String || at->kind == TypeKind::Struc;
       if (ref) {
-        Ref addr;
-        std::uint32_t n = cell_count(at);
-        if (a->kind == ast::ExprKind::NameRef || a->kind == ast::ExprKind::Index ||
-            a->kind == ast::ExprKind::Member) {
-          addr = address_of(place(a), a->loc);
-        } else {
-          const Operand v = value(a);
-          addr = address_of(Place{false, v.ref, at}, a->loc);
-          n = v.cells;
-        }
-        parts.emplace_back(Operand{addr, 1}, static_cast<std::int32_t>(n));
+        parts.push_back(arg_by_address(a));
       } else {
         const Type* want = builtin_arg_type(id, i, p_.types);
         parts.emplace_back(want ? value_as(a, want) : value(a), -1);

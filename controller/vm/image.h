@@ -11,6 +11,7 @@
 
 #include "krl/diagnostics.h"
 #include "vm/bytecode.h"
+#include "vm/host_functions.h"
 
 namespace krcell::krl {
 struct Program;
@@ -70,6 +71,10 @@ struct InterruptDecl {
   std::string module;
   std::uint32_t line = 0;
   std::string unsupported;
+  /// Runtime variables of the declaring routine the codes may use: cell k of their frame holds
+  /// the address of the declaring frame's cell `first` (or, if `second`, the address stored
+  /// there: a parameter passed by reference). Bound by the interpreter before each run.
+  std::vector<std::pair<std::uint32_t, bool>> outer;
 };
 
 /// A signal declaration, for GET_SIG_INF: SIGNAL NAME $IN[first] TO $IN[first+width-1].
@@ -108,6 +113,7 @@ struct Image {
     std::int32_t code = -1;
     bool anout = false;
     std::string unsupported;
+    double delay_s = 0;  ///< ANOUT ... DELAY=t (s): + delayed, - set early
   };
   std::vector<CyclicAssign> cyclic_assigns;
   /// TRIGGER statements (TRIGGER operand a).
@@ -126,6 +132,15 @@ struct Image {
   std::vector<WaitText> wait_texts;
   /// MOVE operands (index a).
   std::vector<MotionOp> motions;
+  /// Host functions called (CALL_HOST operand a): name and argument kinds, bound to the
+  /// host's HostFunction objects at load (vm/host_functions.h).
+  struct HostCall {
+    std::string name;  ///< upper case
+    std::vector<HostValue::Kind> params;
+    bool function = false;
+    HostValue::Kind ret = HostValue::Kind::Int;  ///< Int, Real or Bool when `function`
+  };
+  std::vector<HostCall> host_calls;
   /// Reasons of UNSUPPORTED instructions (statements this version cannot execute).
   std::vector<std::string> unsupported;
 

@@ -58,6 +58,8 @@ const char* run_status_name(RunStatus s) {
       return "halted";
     case RunStatus::Motion:
       return "motion";
+    case RunStatus::Host:
+      return "host";
     case RunStatus::Ended:
       return "ended";
     case RunStatus::Error:
@@ -73,10 +75,24 @@ std::string RuntimeError::message() const {
   return m;
 }
 
+Interpreter::Interpreter(const Image& image, const system::Clock& clock, Interpreter& robot)
+    : img_(image), clock_(clock), shared_(robot.shared_) {
+  stack_.resize(1 << 14);
+  stack_valid_.resize(1 << 14);
+  if (const StaticVar* in = img_.find_static("$IN")) {
+    in_first_ = in->first;
+    in_count_ = in->count;
+  }
+}
+
 Interpreter::Interpreter(const Image& image, const system::Clock& clock)
-    : img_(image), clock_(clock) {
+    : img_(image), clock_(clock), shared_(std::make_shared<Shared>()) {
   stack_.resize(1 << 16);
   stack_valid_.resize(1 << 16);
+  if (const StaticVar* in = img_.find_static("$IN")) {
+    in_first_ = in->first;
+    in_count_ = in->count;
+  }
 }
 
 bool Interpreter::load_statics() {
@@ -103,10 +119,13 @@ bool Interpreter::load_statics() {
 }
 
 void Interpreter::start(std::int32_t code_index) {
+  cancel_host();
+  digin_pending_ = 0;
   frames_.clear();
   error_ = {};
   status_ = RunStatus::Ready;
   ints_ = {};
+  local_int_levels_ = 0;
   cyc_.fill(-1);
   pulses_.clear();
   trig_pending_.clear();
@@ -216,7 +235,8 @@ void Interpreter::fail_at(krl::Err code, std::string detail, const CodePos& pos,
   status_ = RunStatus::Error;
 }
 
-bool Interpreter::eval_condition(std::int32_t code, bool& out, bool has_result) {
+bool Interpreter::eval_condition(std::int32_t code, bool& out, bool has_result,
+                                 const InterruptDecl* outer, std::uint32_t outer_fp) {
   const Frame& top = frames_.back();
   const Code& tc = img_.codes[static_cast<std::size_t>(top.code)];
   const std::uint32_t result = top.fp + tc.frame_cells;  // one cell above the innermost frame
@@ -225,6 +245,7 @@ bool Interpreter::eval_condition(std::int32_t code, bool& out, bool has_result) 
   eval_returned_ = false;
   stop_depth_ = frames_.size();
   push_frame(code, result + 1, static_cast<Ref>(tc.frame_cells));
+  if (outer != nullptr && !outer->outer.empty()) bind_outer(result + 1, *outer, outer_fp);
   stack_valid_[result] = 0;
   status_ = RunStatus::Ready;
   run(100000);
@@ -240,6 +261,16 @@ bool Interpreter::eval_condition(std::int32_t code, bool& out, bool has_result) 
 }
 
 void Interpreter::tick_pulses() {
+  // DESIGN.md step 4: ANOUT ON from the state the main run has just produced.
+  if (!cyclic_.empty() && !frames_.empty() && status_ != RunStatus::Ended &&
+      status_ != RunStatus::Error) {
+    for (CyclicSlot& c : cyclic_) {
+      if (!c.anout) continue;
+      bool unused = false;
+      if (!eval_condition(c.code, unused, false)) break;
+      if (c.delay_s != 0) apply_anout_delay(c);
+    }
+  }
   const system::RobotTimeNs now = clock_.now();
   std::erase_if(pulses_, [&](const Pulse& p) {
     if (now < p.end) return false;
@@ -275,9 +306,27 @@ void Interpreter::check_interrupts() {
     }
   }
   // ANIN ON / ANOUT ON (manual 5.5): every tick until OFF.
-  for (const CyclicSlot& c : cyclic_) {
+  // (ANOUT ON: in tick_pulses(), after the main run, from this cycle's $VEL_ACT.)
+  for (CyclicSlot& c : cyclic_) {
+    if (c.anout) continue;
     bool unused = false;
-    if (!eval_condition(c.code, unused, false)) return;
+    const RunStatus before = status_;
+    if (!eval_condition(c.code, unused, false)) {
+      // An input without a value (a lost device, a tracker that lost its tag): the target keeps
+      // its last value and the program goes on; a note says so once per loss.
+      if (error_.code != krl::Err::ValueInvalid) return;
+      const std::string what = error_.detail;
+      status_ = before;
+      error_ = {};
+      if (!c.held && window_ != nullptr) {
+        window_->add(system::MessageKind::Notify, static_cast<std::int32_t>(krl::Err::ValueInvalid),
+                     img_.codes[static_cast<std::size_t>(c.code)].module, clock_.now(),
+                     "ANIN ON: " + what + ": the value is held");
+      }
+      c.held = true;
+      continue;
+    }
+    c.held = false;
   }
   for (std::size_t k = 0; k < cyc_.size(); ++k) {
     if (cyc_[k] < 0 || cycflag_first_ == 0) continue;
@@ -296,14 +345,17 @@ void Interpreter::check_interrupts() {
     }
     const InterruptDecl& d = img_.interrupts[static_cast<std::size_t>(slot.decl)];
     bool c = false;
-    if (!eval_condition(d.cond_code, c)) return;
-    if (slot.init && c && !slot.last) slot.pending = true;
+    if (!eval_condition(d.cond_code, c, true, &d, decl_fp(slot))) return;
+    if (slot.init && c && !slot.last) {
+      slot.pending = true;
+      save_interrupt_position(slot);
+    }
     slot.init = true;
     slot.last = c;
   }
 }
 
-void Interpreter::push_interrupt_frame(std::int32_t code, std::uint8_t prio) {
+void Interpreter::push_interrupt_frame(std::int32_t code, std::uint8_t prio, std::size_t level) {
   // Above the innermost frame; the interrupted state comes back when the routine returns.
   const Frame& top = frames_.back();
   const Code& tc = img_.codes[static_cast<std::size_t>(top.code)];
@@ -314,6 +366,7 @@ void Interpreter::push_interrupt_frame(std::int32_t code, std::uint8_t prio) {
   f.int_prio = prio;
   f.saved_status = interrupted;
   f.saved_wait_end = wait_end;
+  f.int_level = static_cast<std::uint8_t>(level);
   int_running_.push_back(prio);
   status_ = RunStatus::Ready;
 }
@@ -342,8 +395,11 @@ void Interpreter::dispatch_interrupt() {
     if (!(slot.on && slot.enabled && slot.pending)) continue;
     if (frames_.size() + 2 > kMaxDepth) return;
     slot.pending = false;
-    push_interrupt_frame(img_.interrupts[static_cast<std::size_t>(slot.decl)].action_code,
-                         static_cast<std::uint8_t>(p));
+    load_interrupt_position(slot);
+    const InterruptDecl& d = img_.interrupts[static_cast<std::size_t>(slot.decl)];
+    const std::uint32_t outer_fp = decl_fp(slot);
+    push_interrupt_frame(d.action_code, static_cast<std::uint8_t>(p), slot.level);
+    if (!d.outer.empty()) bind_outer(frames_.back().fp, d, outer_fp);
     return;
   }
 }
@@ -477,7 +533,8 @@ std::vector<FramePos> Interpreter::call_stack() const {
 RunStatus Interpreter::run(std::uint64_t budget) {
   if (!in_eval_ && !frames_.empty() &&
       (status_ == RunStatus::Ready || status_ == RunStatus::WaitFor ||
-       status_ == RunStatus::WaitSec || status_ == RunStatus::Motion)) {
+       status_ == RunStatus::WaitSec || status_ == RunStatus::Motion ||
+       status_ == RunStatus::Host || status_ == RunStatus::Ended)) {
     dispatch_interrupt();
   }
   switch (status_) {
@@ -491,6 +548,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       break;
     case RunStatus::WaitFor:
     case RunStatus::Motion:
+    case RunStatus::Host:
     case RunStatus::Ready:
       status_ = RunStatus::Ready;
       break;
@@ -558,6 +616,13 @@ RunStatus Interpreter::run(std::uint64_t budget) {
 #include "vm/opcodes.def"
 #undef KRL_OP
   };
+  // Stepping: every instruction goes through L_STEP_CHECK first (no cost without stepping).
+  static void* const kStepLabels[] = {
+#define KRL_OP(name, mnemonic, format, meaning) &&L_STEP_CHECK,
+#include "vm/opcodes.def"
+#undef KRL_OP
+  };
+  void* const* const labels = step_mode_ == StepMode::Go ? kLabels : kStepLabels;
   struct Tally {  // instructions done: n dispatched, plus the one a handler returns from
     std::uint64_t& total;
     const std::uint64_t& n;
@@ -570,23 +635,30 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   // DISPATCH checks the budget; the jumps, calls and returns use it, so every loop does, and
   // straight-line instructions (NEXT) skip the test (a tick may overrun its budget by one
   // straight run of instructions).
-#define DISPATCH()                                   \
-  do {                                               \
-    if (++n >= budget) goto out_of_budget;           \
-    ip = ins + pc;                                   \
-    goto* kLabels[static_cast<std::size_t>(ip->op)]; \
+#define DISPATCH()                                  \
+  do {                                              \
+    if (++n >= budget) goto out_of_budget;          \
+    ip = ins + pc;                                  \
+    goto* labels[static_cast<std::size_t>(ip->op)]; \
   } while (0)
-#define NEXT()                                       \
-  do {                                               \
-    ++n;                                             \
-    ip = ins + pc;                                   \
-    goto* kLabels[static_cast<std::size_t>(ip->op)]; \
+#define NEXT()                                      \
+  do {                                              \
+    ++n;                                            \
+    ip = ins + pc;                                  \
+    goto* labels[static_cast<std::size_t>(ip->op)]; \
   } while (0)
   std::int32_t load_addr = 0;  // operand of load_one (shared by the one-cell loads)
   if (budget == 0) goto out_of_budget;
   ip = ins + pc;
-  goto* kLabels[static_cast<std::size_t>(ip->op)];
+  goto* labels[static_cast<std::size_t>(ip->op)];
   {
+  L_STEP_CHECK:
+    if (step_boundary(*code, pc)) {
+      SYNC();
+      step_hit_ = true;
+      return status_;
+    }
+    goto* kLabels[static_cast<std::size_t>(ip->op)];
   L_CONST:
     SET(ip->a, static_cast<std::uint32_t>(ip->b));
     ++pc;
@@ -609,6 +681,12 @@ RunStatus Interpreter::run(std::uint64_t budget) {
         mark_dirty(~d);
       }
     }
+    ++pc;
+    NEXT();
+  L_STR_FITS:
+    // The source text goes on beyond the target's length (its texts end at the first invalid
+    // cell): the manual's string assignment does not cut it off.
+    if (VALID(ip->a)) FAIL(krl::Err::StringTooLongRt, "the text does not fit the CHAR array");
     ++pc;
     NEXT();
   L_INVALIDATE:
@@ -674,6 +752,9 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       } else {
         const auto k = static_cast<std::uint32_t>(~addr);
         if (k >= statics_.size()) FAIL(krl::Err::IndexRange, "address outside the memory");
+        if (k - in_first_ < in_count_) {
+          FAIL(krl::Err::WriteToInput, "$IN[" + std::to_string(k - in_first_ + 1) + "]");
+        }
         T[k] = CELL(ip->b);
         TV[k] = VALID(ip->b);
         mark_dirty(k);
@@ -685,6 +766,10 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       const std::int32_t a = addr >= 0 ? addr + k : addr - k;
       std::uint32_t* dst = cell_at(a);
       if (!dst) FAIL(krl::Err::IndexRange, "address outside the memory");
+      if (a < 0 && static_cast<std::uint32_t>(~a) - in_first_ < in_count_) {
+        FAIL(krl::Err::WriteToInput,
+             "$IN[" + std::to_string(static_cast<std::uint32_t>(~a) - in_first_ + 1) + "]");
+      }
       const Ref s = ip->b >= 0 ? ip->b + k : ip->b - k;
       *dst = CELL(s);
       *valid_at(a) = VALID(s);
@@ -977,7 +1062,13 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     CHECK2(ip->b, ip->d);
     CHECK1(ip->c);
     const std::int32_t step = as_int(CELL(ip->d)), end = as_int(CELL(ip->c));
-    const std::int32_t v = as_int(CELL(ip->b) + static_cast<std::uint32_t>(step));
+    std::int32_t v;
+    // A step past the INT range (FOR I = 2147483640 TO 2147483647 STEP 5) stops with 9004
+    // instead of wrapping around and looping forever.
+    if (__builtin_add_overflow(as_int(CELL(ip->b)), step, &v)) {
+      FAIL(krl::Err::IntOverflow, "loop counter " + std::to_string(as_int(CELL(ip->b))) +
+                                      " + step " + std::to_string(step));
+    }
     SET(ip->b, int_cell(v));
     const bool done = step >= 0 ? v > end : v < end;
     pc = done ? pc + 1 : static_cast<std::uint32_t>(ip->a);
@@ -991,6 +1082,18 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     T = statics_.data();
     TV = statics_valid_.data();
     RELOAD();
+    DISPATCH();
+  }
+  L_DIGIN_READ:
+    SYNC();
+    if (!digin_read(ip->a, ip->b)) return status_;
+    ++pc;
+    NEXT();
+  L_CALL_HOST : {
+    SYNC();
+    if (!host_call(ip->a, &S[ip->b], ip->d, &S[ip->c], &SV[ip->c])) return status_;
+    RELOAD();  // writes may have touched cells; frames are unchanged
+    ++pc;
     DISPATCH();
   }
   L_CALL_BUILTIN : {
@@ -1010,9 +1113,11 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       return status_ = RunStatus::Ended;
     }
     const Frame done = *f;
+    if ((local_int_levels_ >> frames_.size()) & 1u) drop_interrupts_of_level(frames_.size());
     frames_.pop_back();
     Frame& caller = frames_.back();
     if (done.int_prio != 0 && !int_running_.empty()) int_running_.pop_back();
+    if (done.braked && hooks_ != nullptr) hooks_->brake_release(*this);
     if (ip->op == Op::RET_VAL) {
       std::uint32_t* dst = stack_.data() + caller.fp + static_cast<std::uint32_t>(done.ret_dst);
       std::uint8_t* dv = stack_valid_.data() + caller.fp + static_cast<std::uint32_t>(done.ret_dst);
@@ -1064,7 +1169,8 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     SYNC();
     return status_ = RunStatus::Halted;
   L_ADV_STOP : {
-    if (hooks_ != nullptr) {
+    // Interrupt routines run line by line at command level: there is no advance run to stop.
+    if (hooks_ != nullptr && int_running_.empty()) {
       SYNC();
       const RobotHooks::Result r = hooks_->advance_stop(*this);
       if (r == RobotHooks::Result::kWait) return status_ = RunStatus::Motion;
@@ -1075,6 +1181,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   }
   L_MOVE : {
     SYNC();
+    ++moves_;
     if (hooks_ == nullptr) FAIL(krl::Err::NotExecutedYet, "motion statement (no robot)");
     auto span = [&](Ref r) { return r < 0 ? CellSpan{&T[~r], &TV[~r]} : CellSpan{&S[r], &SV[r]}; };
     const MotionOp& op = img_.motions[static_cast<std::size_t>(ip->a)];
@@ -1115,11 +1222,13 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     slot.global = d.global;
     slot.decl = ip->a;
     slot.level = frames_.size();
+    if (!d.global && slot.level < 32) local_int_levels_ |= 1u << slot.level;
     ++pc;
     NEXT();
   }
   L_INT_CTL : {
     const bool all = ip->c != 0;
+    bool switched_on = false;
     std::int32_t first = 1, last = 128;
     if (!all) {
       CHECK1(ip->b);
@@ -1141,6 +1250,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
           slot.on = true;
           slot.init = false;
           slot.pending = false;
+          switched_on = true;
           break;
         }
         case 1:  // OFF: occurrences are dropped
@@ -1155,8 +1265,53 @@ RunStatus Interpreter::run(std::uint64_t budget) {
           break;
       }
     }
+    if (switched_on) {
+      // Edge-triggered from the switching on: the condition's state now is the reference, so
+      // a condition TRUE already does not trigger and a change later in this tick does.
+      SYNC();
+      if (!init_switched_on(first, last)) return status_;
+      T = statics_.data();
+      TV = statics_valid_.data();
+      RELOAD();
+    }
     ++pc;
     NEXT();
+  }
+  L_BRAKE : {
+    SYNC();
+    const std::ptrdiff_t k = innermost_interrupt_frame();
+    if (k < 0) FAIL(krl::Err::NotInInterrupt, ip->a != 0 ? "BRAKE F" : "BRAKE");
+    if (hooks_ != nullptr) {
+      frames_[static_cast<std::size_t>(k)].braked = true;
+      const RobotHooks::Result r = hooks_->brake(*this, ip->a != 0);
+      if (r == RobotHooks::Result::kWait) return status_ = RunStatus::Motion;
+      if (r == RobotHooks::Result::kError) return status_;
+    }
+    ++pc;
+    NEXT();
+  }
+  L_ADV_SET : {
+    SYNC();
+    if (innermost_interrupt_frame() >= 0) FAIL(krl::Err::AdvanceInInterrupt, "");
+    if (hooks_ != nullptr && VALID(ip->a) && as_int(CELL(ip->a)) <= 0) {
+      const RobotHooks::Result r = hooks_->advance_stop(*this);
+      if (r == RobotHooks::Result::kWait) return status_ = RunStatus::Motion;
+      if (r == RobotHooks::Result::kError) return status_;
+    }
+    ++pc;
+    NEXT();
+  }
+  L_RESUME : {
+    SYNC();
+    if (!resume_unwind(true)) return status_;
+    if (hooks_ != nullptr) {
+      const RobotHooks::Result r = hooks_->resume_cancel(*this);
+      if (r == RobotHooks::Result::kWait) return status_ = RunStatus::Motion;
+      if (r == RobotHooks::Result::kError) return status_;
+    }
+    if (!resume_unwind(false)) return status_;
+    RELOAD();
+    DISPATCH();
   }
   L_CYC_SET : {
     CHECK1(ip->a);
@@ -1179,6 +1334,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
                                       [&](const CyclicSlot& c) { return c.anout == ca.anout; });
       if (same >= 4) FAIL(krl::Err::TooManyAnalog, ca.anout ? "ANOUT ON" : "ANIN ON");
       cyclic_.push_back(CyclicSlot{key, ca.code, ca.anout});
+      cyclic_.back().delay_s = ca.delay_s;
     }
     ++pc;
     NEXT();
@@ -1222,9 +1378,12 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       *valid_at(addr) = 1;
       note_write(addr);
     }
-    pulses_.push_back(Pulse{addr, level,
-                            clock_.now() + static_cast<system::RobotTimeNs>(
-                                               std::llround(static_cast<double>(secs) * 1e9))});
+    // Manual 5.4: the length is rounded to the nearest tenth of a second (below 0.05 s the
+    // shortest pulse, 0.012 s and more, is kept as programmed).
+    double len = std::round(static_cast<double>(secs) * 10.0) / 10.0;
+    if (len < 0.1) len = static_cast<double>(secs);
+    pulses_.push_back(Pulse{
+        addr, level, clock_.now() + static_cast<system::RobotTimeNs>(std::llround(len * 1e9))});
     ++pc;
     NEXT();
   }
@@ -1234,6 +1393,14 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     if (hooks_ == nullptr) FAIL(krl::Err::NotExecutedYet, "TRIGGER (no robot)");
     const TriggerDecl& td = img_.triggers[static_cast<std::size_t>(ip->a)];
     if (td.code < 0) FAIL(krl::Err::NotExecutedYet, td.unsupported);
+    if (ip->d == 1) {  // TRIGGER WHEN PATH
+      const RobotHooks::Result r =
+          hooks_->trigger_path(*this, ip->a, static_cast<double>(as_real(CELL(ip->b))),
+                               static_cast<double>(as_real(CELL(ip->c))));
+      if (r == RobotHooks::Result::kError) return status_;
+      ++pc;
+      NEXT();
+    }
     const std::int32_t dist = as_int(CELL(ip->b));
     if (dist != 0 && dist != 1) FAIL(krl::Err::MotionValueInvalid, "DISTANCE must be 0 or 1");
     const RobotHooks::Result r =
@@ -1267,6 +1434,34 @@ out_of_budget:
 #undef CHECK1
 #undef CHECK2
 #undef FAIL
+}
+
+void Interpreter::arm_step() {
+  step_hit_ = false;
+  step_moves_ = moves_;
+  if (frames_.empty()) return;
+  const Frame& f = frames_.back();
+  step_code_ = &img_.codes[static_cast<std::size_t>(f.code)];
+  step_line_ = f.pc < step_code_->pos.size() ? step_code_->pos[f.pc].line : 0;
+  step_depth_ = frames_.size();
+}
+
+bool Interpreter::step_boundary(const Code& code, std::uint32_t pc) const {
+  const std::uint32_t line = pc < code.pos.size() ? code.pos[pc].line : 0;
+  if (&code == step_code_ && line == step_line_ && frames_.size() == step_depth_) return false;
+  if (in_eval_) return false;
+  switch (step_mode_) {
+    case StepMode::Go:
+      return false;
+    case StepMode::IStep:
+      return true;
+    case StepMode::PStep:
+      return frames_.size() <= step_depth_;
+    case StepMode::MStep:
+    case StepMode::CStep:
+      return moves_ != step_moves_;
+  }
+  return false;
 }
 
 }  // namespace krcell::vm

@@ -25,10 +25,31 @@ enum class RunStatus : std::uint8_t {
   WaitSec,  ///< WAIT SEC: until the clock reaches the end time
   Halted,   ///< HALT: until resume()
   Motion,   ///< waiting for the main run: advance window full, or an advance-run stop
+  Host,     ///< a host function replied Pending: poll() again at the next tick
   Ended,    ///< the first frame returned
   Error,    ///< runtime error (error())
 };
 const char* run_status_name(RunStatus s);
+
+/// Program run modes ($PRO_MODE, manual 1.5): where a step ends.
+enum class StepMode : std::uint8_t {
+  Go,     ///< no stop
+  MStep,  ///< after each motion instruction
+  IStep,  ///< after each statement
+  PStep,  ///< after each statement; subprograms run whole
+  CStep,  ///< after each motion instruction (the controller approximates in between)
+};
+
+/// Coherent reads of $DIGIN1..6 (manual 5.x): the I/O side strobes the encoder and delivers one
+/// latched word (io::IoImage::request_digin). Tick thread; never blocks.
+class DiginSource {
+ public:
+  virtual ~DiginSource() = default;
+  /// Starts a read of $DIGINch; false when nothing serves it (the cell keeps its value).
+  virtual bool digin_request(int ch, std::uint32_t& ticket) = 0;
+  /// True when the word latched for `ticket` is there.
+  virtual bool digin_poll(int ch, std::uint32_t ticket, std::int32_t& value, bool& valid) = 0;
+};
 
 struct RuntimeError {
   krl::Err code{};
@@ -83,11 +104,28 @@ class RobotHooks {
   /// TRIGGER WHEN DISTANCE=distance DELAY=delay_ms DO ...: for the next motion statement.
   virtual Result trigger(Interpreter& vm, std::int32_t index, std::int32_t distance,
                          double delay_ms) = 0;
+  /// BRAKE / BRAKE F in an interrupt routine (manual 7.3): brake the moving robot on the path
+  /// (`fast`: the shortest ramp); kWait until it stands still. Stationary: kDone at once.
+  virtual Result brake(Interpreter&, bool /*fast*/) { return Result::kDone; }
+  /// The interrupt routine that braked returns: the braked motion goes on.
+  virtual void brake_release(Interpreter&) {}
+  /// RESUME (manual 7.4): a braked robot drops its planned motions (the robot stays where it
+  /// braked, the next motion starts there); without BRAKE it is an advance-run stop (kWait until
+  /// the main run has executed everything).
+  virtual Result resume_cancel(Interpreter&) { return Result::kDone; }
+  /// TRIGGER WHEN PATH=path_mm DELAY=delay_ms DO ... (manual 8.2): for the next motion.
+  virtual Result trigger_path(Interpreter& vm, std::int32_t index, double path_mm, double delay_ms);
 };
 
 class Interpreter {
  public:
   Interpreter(const Image& image, const system::Clock& clock);
+  /// A submit interpreter: runs beside `robot` on the same statics (globals, data lists, I/O);
+  /// do not call load_statics() on it.
+  Interpreter(const Image& image, const system::Clock& clock, Interpreter& robot);
+  ~Interpreter() { cancel_host(); }
+  Interpreter(const Interpreter&) = delete;
+  Interpreter& operator=(const Interpreter&) = delete;
 
   /// Sets all statics invalid, loads constants and runs every module's data-list initialisation.
   /// Returns false on a runtime error in an initial value (error()).
@@ -104,11 +142,14 @@ class Interpreter {
   /// DESIGN.md step 3: evaluates the condition of every switched-on interrupt and queues the
   /// rising edges (kept while disabled). Runs between ticks, outside run().
   void check_interrupts();
-  /// DESIGN.md step 4: ends the PULSE outputs whose time is up.
+  /// DESIGN.md step 4 (after the main run): ANOUT ON, and the PULSE outputs whose time is up.
   void tick_pulses();
   /// A trigger's switching point was reached (main run): an assignment runs at once, a
   /// subprogram call is queued like an interrupt with the trigger's priority.
   void fire_trigger(std::int32_t index);
+  /// Trigger subprograms or interrupts are waiting to run (also after the advance run reached
+  /// END while the robot still executes the last motions and their triggers).
+  bool routines_due() const;
   /// Priorities of the interrupt routines running now (innermost last).
   const std::vector<std::uint8_t>& running_interrupts() const { return int_running_; }
   /// The controller's side of motion statements (null: none; see RobotHooks).
@@ -166,6 +207,29 @@ class Interpreter {
     if (addr < 0) mark_dirty(static_cast<std::uint32_t>(~addr));
   }
   void fail(krl::Err code, std::string detail);
+  /// Functions of the host and plugins for CALL_HOST (host_calls.cpp), matched by name to
+  /// Image::host_calls; a call of one that is missing stops with 9048.
+  void bind_host_functions(const HostFunctions& fns);
+  /// Assigns a KRL value text (vm/value_text.h) to the variable `path` (resolve()); false with
+  /// the reason, nothing changed. Inputs ($IN) are refused.
+  bool write_text(std::string_view path, std::string_view value, std::string& error);
+  /// Stepping (ProgramRun reads $PRO_MODE): run() returns Ready at the first instruction of
+  /// the next statement where a step ends (take_step_hit() then says so). arm_step() marks the
+  /// current statement as the step's start (Start key).
+  void set_step(StepMode m) { step_mode_ = m; }
+  StepMode step_mode() const { return step_mode_; }
+  void arm_step();
+  bool take_step_hit() {
+    const bool h = step_hit_;
+    step_hit_ = false;
+    return h;
+  }
+  /// Motion statements executed so far (MSTEP/CSTEP steps end after one).
+  std::uint64_t motions_issued() const { return moves_; }
+  /// Where static $DIGINn reads come from (null: the cells as they are).
+  void set_digin_source(DiginSource* d) { digin_ = d; }
+  /// A host call is Pending: cancel it (reset, deselect).
+  void cancel_host() noexcept;
   /// An error found outside the interpreter (the main run) at a given place: the program stops.
   void fail_at(krl::Err code, std::string detail, const CodePos& pos, std::string module);
 
@@ -174,8 +238,10 @@ class Interpreter {
     std::int32_t code = 0;
     std::uint32_t pc = 0;
     std::uint32_t fp = 0;
-    Ref ret_dst = 0;            ///< caller frame cell for a function's value
-    std::uint8_t int_prio = 0;  ///< > 0: the action of the interrupt with this priority
+    Ref ret_dst = 0;             ///< caller frame cell for a function's value
+    std::uint8_t int_prio = 0;   ///< > 0: the action of the interrupt with this priority
+    bool braked = false;         ///< an interrupt routine that executed BRAKE
+    std::uint8_t int_level = 0;  ///< interrupt routine: depth of the declaring routine (0: trigger)
     RunStatus saved_status = RunStatus::Ready;  ///< of the interrupted program
     system::RobotTimeNs saved_wait_end = 0;
   };
@@ -184,12 +250,64 @@ class Interpreter {
          global = false;
     std::int32_t decl = -1;
     std::size_t level = 0;  ///< frame depth of the declaring routine
+    /// $POS_ACT / $AXIS_ACT when the event was recognised ($POS_INT / $AXIS_INT of the call).
+    std::array<std::uint32_t, 16> pos{};
+    std::array<std::uint32_t, 12> axis{};
   };
   /// Runs a parameterless code to its end above the current frames (a condition with a BOOL
   /// result, or a trigger's assignment without one).
-  bool eval_condition(std::int32_t code, bool& out, bool has_result = true);
+  bool eval_condition(std::int32_t code, bool& out, bool has_result = true,
+                      const InterruptDecl* outer = nullptr, std::uint32_t outer_fp = 0);
+  /// Fills the by-reference cells of an interrupt code's frame at `fp` with the addresses of
+  /// the declaring routine's runtime variables (frame at `outer_fp`).
+  void bind_outer(std::uint32_t fp, const InterruptDecl& d, std::uint32_t outer_fp);
+  /// Frame pointer of the routine that declared the interrupt in `slot`.
+  std::uint32_t decl_fp(const IntSlot& slot) const {
+    return slot.level > 0 && slot.level <= frames_.size() ? frames_[slot.level - 1].fp : 0;
+  }
+  /// Non-GLOBAL interrupts declared by the routine at depth `level` end with it.
+  void drop_interrupts_of_level(std::size_t level);
+  /// INTERRUPT ON: takes the current state of the conditions of the priorities first..last
+  /// that were just switched on as the reference for edge detection. False on an error.
+  bool init_switched_on(std::int32_t first, std::int32_t last);
+  std::uint32_t local_int_levels_ = 0;  ///< bit d: a non-GLOBAL interrupt declared at depth d
+  /// Static cells of $IN: a write through a reference (an OUT parameter bound to $IN[n]) stops
+  /// with 9011; direct writes are refused by the checker.
+  std::uint32_t in_first_ = 0, in_count_ = 0;
   void dispatch_interrupt();
-  void push_interrupt_frame(std::int32_t code, std::uint8_t prio);
+  void push_interrupt_frame(std::int32_t code, std::uint8_t prio, std::size_t level = 0);
+  /// interrupts_rt.cpp: $POS_INT/$AXIS_INT; RESUME; cells of the interrupt position variables.
+  void save_interrupt_position(IntSlot& slot);
+  void load_interrupt_position(const IntSlot& slot);
+  /// Index of the innermost interrupt (or trigger) routine frame, or -1.
+  std::ptrdiff_t innermost_interrupt_frame() const;
+  /// RESUME: unwinds to the declaring level of the innermost interrupt routine (`check_only`:
+  /// only whether it may); false with error() set if it may not.
+  bool resume_unwind(bool check_only);
+  struct IntPosCells {
+    bool init = false;
+    std::int32_t pos_act = -1, axis_act = -1, pos_int = -1, axis_int = -1;
+    std::uint32_t pos_n = 0, axis_n = 0;
+  } int_pos_;
+
+  /// CALL_HOST: false when the program must stop here (Pending: status Host; or an error).
+  bool host_call(std::int32_t index, const std::uint32_t* args, std::int32_t nargs,
+                 std::uint32_t* result, std::uint8_t* result_valid);
+  std::vector<std::shared_ptr<HostFunction>> hosts_;  // per Image::host_calls entry
+  /// DIGIN_READ: false while the latch is pending (status Host).
+  bool digin_read(std::int32_t ch, Ref cell);
+  DiginSource* digin_ = nullptr;
+  bool step_boundary(const Code& code, std::uint32_t pc) const;
+  StepMode step_mode_ = StepMode::Go;
+  bool step_hit_ = false;
+  const Code* step_code_ = nullptr;
+  std::uint32_t step_line_ = 0;
+  std::size_t step_depth_ = 0;
+  std::uint64_t step_moves_ = 0, moves_ = 0;
+  std::int32_t digin_pending_ = 0;  // channel of the pending read, 0 none
+  std::uint32_t digin_ticket_ = 0;
+  std::int32_t host_pending_ = -1;  // index of the Pending call
+  std::size_t host_depth_ = 0;      // its frame depth
 
   void push_frame(std::int32_t code, std::uint32_t fp, Ref ret_dst);
   std::string name_of(Ref r, const Frame& f) const;
@@ -199,11 +317,19 @@ class Interpreter {
   const system::Clock& clock_;
   std::vector<std::uint32_t> stack_;
   std::vector<std::uint8_t> stack_valid_;
-  std::vector<std::uint32_t> statics_;
-  std::vector<std::uint8_t> statics_valid_;
+  // The statics (and their dirty marks for persistence) are shared with a submit interpreter.
+  struct Shared {
+    std::vector<std::uint32_t> statics;
+    std::vector<std::uint8_t> statics_valid;
+    std::vector<std::uint8_t> dirty_flag;
+    std::vector<std::uint32_t> dirty;
+  };
+  std::shared_ptr<Shared> shared_;
+  std::vector<std::uint32_t>& statics_ = shared_->statics;
+  std::vector<std::uint8_t>& statics_valid_ = shared_->statics_valid;
   std::vector<Frame> frames_;
-  std::vector<std::uint8_t> dirty_flag_;  // per Image::statics entry
-  std::vector<std::uint32_t> dirty_;
+  std::vector<std::uint8_t>& dirty_flag_ = shared_->dirty_flag;  // per Image::statics entry
+  std::vector<std::uint32_t>& dirty_ = shared_->dirty;
   RunStatus status_ = RunStatus::Ready;
   RobotHooks* hooks_ = nullptr;
   system::MessageWindow* window_ = nullptr;
@@ -222,7 +348,14 @@ class Interpreter {
     std::uint32_t key;  // static cell of the analog channel
     std::int32_t code;
     bool anout;
+    double delay_s = 0;            // ANOUT DELAY (interrupts_rt.cpp: apply_anout_delay)
+    bool held = false;             // ANIN ON: the input is invalid, the target keeps its value
+    std::vector<float> history{};  // DELAY > 0: computed values of the last cycles (ring)
+    std::size_t head = 0, filled = 0;
+    float last = 0;  // DELAY < 0: the previous computed value
+    system::RobotTimeNs last_t = -1;
   };
+  void apply_anout_delay(CyclicSlot& c);
   std::vector<CyclicSlot> cyclic_;
   std::vector<std::pair<std::uint8_t, std::int32_t>> trig_pending_;  // prio, trigger index
   std::array<IntSlot, 129> ints_{};

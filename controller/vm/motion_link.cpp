@@ -6,6 +6,7 @@
 
 #include "krl/types.h"
 #include "motion/path.h"
+#include "vm/machine_data.h"
 
 namespace krcell::vm {
 
@@ -79,6 +80,12 @@ MotionLink::MotionLink(const Image& image, Interpreter& vm, const motion::RobotM
   nullframe_ = var("$NULLFRAME");
   out_ = var("$OUT");
   techin_ = var("$TECHIN");
+  pos_back_ = var("$POS_BACK");
+  pos_for_ = var("$POS_FOR");
+  pos_ret_ = var("$POS_RET");
+  axis_back_ = var("$AXIS_BACK");
+  axis_for_ = var("$AXIS_FOR");
+  axis_ret_ = var("$AXIS_RET");
   if (const StaticVar* o = img_.find_static("$OUT")) out_count_ = o->count;
 }
 
@@ -211,15 +218,14 @@ void MotionLink::write_int(std::string_view name, std::int32_t v) {
 }
 
 void MotionLink::set_defaults(const motion::AxisVector& start_axes) {
-  // Machine data ($MACHINE.DAT) from the robot model; CP maxima as the motion core's defaults.
-  write_int("$EX_AX_NUM", 0);
-  for (std::uint32_t i = 1; i <= 6; ++i) {
-    const motion::AxisData& a = model_.axes[i - 1];
-    write_real("$SOFTN_END", "", i, a.soft_min_deg);
-    write_real("$SOFTP_END", "", i, a.soft_max_deg);
-    write_real("$VEL_AXIS_MA", "", i, a.max_velocity_deg_s);
-    write_real("$ACC_AXIS_MA", "", i, a.max_acceleration_deg_s2);
-    write_real("$APO_DIS_PTP", "", i, a.apo_dis_ptp_deg);
+  // Machine data ($MACHINE.DAT) from the robot model (vm/machine_data.h, the same table
+  // `krcell init` writes); CP maxima as the motion core's defaults.
+  for (const MachineDatum& d : machine_data(model_)) {
+    if (d.kind == MachineDatum::Kind::Int) {
+      write_int(d.name, static_cast<std::int32_t>(d.value));
+    } else {
+      write_real(d.name, "", d.index, d.value);
+    }
   }
   const motion::CpLimits cp;
   write_real("$VEL_MA", "CP", 0, cp.vel_cp_m_s);
@@ -292,6 +298,26 @@ void MotionLink::read_params(motion::MotionParams& p) const {
 
 RobotHooks::Result MotionLink::move(Interpreter& vm, const MotionOp& op, CellSpan target,
                                     CellSpan aux, CellSpan ca) {
+  // Manual 7.2: a motion of an interrupt routine waits until the interrupted program's advance
+  // run has been executed; the routine runs line by line (no approximation), so the statement
+  // after it waits until the robot has reached its end point.
+  const bool in_interrupt = !vm.running_interrupts().empty();
+  if (in_interrupt) {
+    if (int_move_planned_) {
+      if (!main_.idle()) return Result::kWait;
+      int_move_planned_ = false;
+      return Result::kDone;
+    }
+    if (braked_) {
+      vm.fail(krl::Err::MotionInInterrupt,
+              "motion after BRAKE in the interrupt routine (RESUME or return first)");
+      return Result::kError;
+    }
+    if (!main_.idle()) {
+      main_.no_successor();
+      return Result::kWait;
+    }
+  }
   double adv = 0;
   if (!read_real(advance_, "", 0, adv)) adv = 0;
   // $ADVANCE blocks may be prepared beyond the one the main run executes; with 0 the advance
@@ -311,22 +337,26 @@ RobotHooks::Result MotionLink::move(Interpreter& vm, const MotionOp& op, CellSpa
     }
     rq.ca = static_cast<double>(std::bit_cast<float>(ca.v[0]));
   }
-  rq.approx = static_cast<motion::Approx>(op.approx);
+  rq.approx = in_interrupt ? motion::Approx::kNone : static_cast<motion::Approx>(op.approx);
   read_params(rq.params);
-  if (op.relative_tool) {
-    vm.fail(krl::Err::NotExecutedYet, "relative motion in the tool frame (_REL ... #TOOL)");
-    return Result::kError;
-  }
+  rq.relative_tool = op.relative && op.relative_tool;  // _REL ... #TOOL: offset in $TOOL
   rq.src.module = op.module;
   rq.src.line = static_cast<int>(op.line);
+  if (!path_triggers_for(vm, op)) return Result::kError;
   const motion::PlanResult r = main_.plan(rq);
   if (r.error != motion::PlanError::kOk) {
     vm.fail(plan_err(r.error), r.detail);
     return Result::kError;
   }
+  note_planned(r.block, rq.src);
   out_c_on_last_ = 0;
   for (const motion::BlockAction& a : triggers_) main_.attach(a);
   triggers_.clear();
+  if (in_interrupt) {
+    main_.no_successor();
+    int_move_planned_ = true;
+    return Result::kWait;
+  }
   return Result::kDone;
 }
 
@@ -418,11 +448,19 @@ void MotionLink::tick() {
       }
     }
   }
+  prune_planned();
   const motion::MotionState& st = main_.state();
   write_axes(axis_act_, st.axes);
   write_pos(pos_act_, st.tcp_base, st.status, st.turn);
   write_frame(tool_c_, st.tool_c);
   write_frame(base_c_, st.base_c);
+  // Interrupt system variables (manual Table 16), in the current $BASE/$TOOL.
+  write_pos(pos_back_, st.back.pos, st.back.status, st.back.turn);
+  write_pos(pos_for_, st.fore.pos, st.fore.status, st.fore.turn);
+  write_pos(pos_ret_, st.ret.pos, st.ret.status, st.ret.turn);
+  write_axes(axis_back_, st.back.axes);
+  write_axes(axis_for_, st.fore.axes);
+  write_axes(axis_ret_, st.ret.axes);
   if (vel_act_.ok) {
     vm_.statics()[vel_act_.first] =
         std::bit_cast<std::uint32_t>(static_cast<float>(main_.idle() ? 0.0 : st.path_velocity_m_s));
@@ -434,6 +472,34 @@ std::optional<MotionFault> MotionLink::take_fault() {
   std::optional<MotionFault> f;
   f.swap(fault_);
   return f;
+}
+
+// ---- HotEdit: blocks planned and not finished ------------------------------------------------
+
+void MotionLink::note_planned(std::uint32_t block, const motion::SourceRef& src) {
+  if (planned_.capacity() == 0) planned_.reserve(64);
+  planned_.emplace_back(block, src);
+}
+
+void MotionLink::prune_planned() {
+  if (main_.idle()) {  // nothing queued or executing (also after a program reset)
+    planned_.clear();
+    return;
+  }
+  for (const motion::MotionEvent& e : main_.events()) {
+    if (e.kind == motion::MotionEvent::Kind::kError) {
+      planned_.clear();
+    } else if (e.kind == motion::MotionEvent::Kind::kMotionEnd) {
+      std::erase_if(planned_, [&](const auto& p) { return p.first == e.block; });
+    }
+  }
+}
+
+std::vector<motion::SourceRef> MotionLink::planned_blocks() const {
+  std::vector<motion::SourceRef> out;
+  out.reserve(planned_.size());
+  for (const auto& p : planned_) out.push_back(p.second);
+  return out;
 }
 
 }  // namespace krcell::vm

@@ -43,6 +43,12 @@ class MotionLink final : public RobotHooks {
   Result out_c(Interpreter& vm, std::int32_t index, bool value) override;
   Result trigger(Interpreter& vm, std::int32_t index, std::int32_t distance,
                  double delay_ms) override;
+  // Interrupt routines (motion_link_interrupts.cpp): BRAKE, its release, RESUME.
+  Result brake(Interpreter& vm, bool fast) override;
+  void brake_release(Interpreter& vm) override;
+  Result resume_cancel(Interpreter& vm) override;
+  Result trigger_path(Interpreter& vm, std::int32_t index, double path_mm,
+                      double delay_ms) override;
 
   /// DESIGN.md step 4: one main-run cycle ($OV_PRO from the statics, T1 speed limit), state
   /// written into the statics, due $OUT_C outputs set (reported to `on_output`).
@@ -93,7 +99,8 @@ class MotionLink final : public RobotHooks {
   motion::MainRun main_;
   Var vel_axis_, acc_axis_, vel_, acc_, apo_, ori_type_, circ_type_, ipo_mode_, tool_, base_,
       robroot_, singul_, advance_, ov_pro_, mode_op_, pos_act_, axis_act_, vel_act_, tool_c_,
-      base_c_, world_, nullframe_, out_, techin_;
+      base_c_, world_, nullframe_, out_, techin_, pos_back_, pos_for_, pos_ret_, axis_back_,
+      axis_for_, axis_ret_;
   std::uint32_t out_count_ = 0;
   /// $OUT_C assignments by tag (the index of the entry): output and frozen value.
   std::vector<std::pair<std::int32_t, bool>> out_c_;
@@ -103,6 +110,21 @@ class MotionLink final : public RobotHooks {
   std::vector<motion::BlockAction> triggers_;
   static constexpr std::uint32_t kTriggerTag = 0x80000000u;
   bool tick_state_only_ = false;  ///< set_defaults(): state into the statics, no main-run cycle
+  /// TRIGGER WHEN PATH before `op`: refused on PTP (false, error set), at the end point of a
+  /// BCO run.
+  bool path_triggers_for(Interpreter& vm, const MotionOp& op);
+  bool braked_ = false;            ///< BRAKE of an interrupt routine holds the main run
+  bool int_move_planned_ = false;  ///< a motion of an interrupt routine is being executed
+
+ public:
+  /// HotEdit (cell/edit): the statements of the blocks the advance run has planned and the
+  /// main run has not finished (queued and executing), in planning order.
+  std::vector<motion::SourceRef> planned_blocks() const;
+
+ private:
+  std::vector<std::pair<std::uint32_t, motion::SourceRef>> planned_;  ///< block id, statement
+  void note_planned(std::uint32_t block, const motion::SourceRef& src);
+  void prune_planned();
 };
 
 }  // namespace krcell::vm

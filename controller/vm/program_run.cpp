@@ -106,7 +106,8 @@ const char* run_end_name(RunEnd e) {
 std::unique_ptr<ProgramRun> ProgramRun::load(const std::string& main,
                                              const std::vector<std::string>& more,
                                              std::unique_ptr<krl::CheckResult>& checked,
-                                             krl::DiagnosticSink& compile_diags) {
+                                             krl::DiagnosticSink& compile_diags,
+                                             const HostFunctions& host) {
   namespace fs = std::filesystem;
   std::vector<std::string> paths{main};
   // The main program's data list beside it (any case of the extension).
@@ -131,13 +132,16 @@ std::unique_ptr<ProgramRun> ProgramRun::load(const std::string& main,
     }
     if (!dup) paths.push_back(m);
   }
-  checked = krl::check_paths(paths);
+  krl::CheckOptions check_options;
+  check_options.host_prototypes = host_prototypes(host);
+  checked = krl::check_paths(paths, check_options);
   if (checked->user_error_count() > 0 || !checked->program || checked->modules.empty() ||
       checked->modules[0]->routines.empty()) {
     return nullptr;
   }
   std::unique_ptr<ProgramRun> run(new ProgramRun);
   run->checked_ = checked.get();
+  run->host_ = host;
   run->image_ = compile(*checked->program, compile_diags);
   if (compile_diags.error_count() > 0) return nullptr;
   const std::string main_name(checked->modules[0]->routines[0]->name.upper);
@@ -158,6 +162,8 @@ bool ProgramRun::begin(const RunOptions& options) {
   rclock_ = std::make_unique<system::RealClock>();
   clock_ = options.fast ? static_cast<system::Clock*>(vclock_.get()) : rclock_.get();
   vm_ = std::make_unique<Interpreter>(*image_, *clock_);
+  vm_->bind_host_functions(host_);
+  vm_->set_digin_source(options.io);
   persistence_.reset();
   in_var_ = image_->find_static("$IN");
   anin_var_ = image_->find_static("$ANIN");
@@ -195,10 +201,62 @@ bool ProgramRun::begin(const RunOptions& options) {
                    [](const InputEvent& a, const InputEvent& b) { return a.t < b.t; });
   next_input_ = 0;
   vm_->start(main_code_);
+  sub_.reset();
+  sub_error_reported_ = false;
+  if (!options.submit.empty()) {
+    const std::string name = krl::to_upper_ascii(options.submit);
+    const std::int32_t code = image_->find_code(name);
+    const krl::Program& prog = *image_->program;
+    bool is_sub = false;
+    for (const auto& m : prog.modules) {
+      if (krl::iequals(m.name, name) && m.submit) is_sub = true;
+    }
+    if (code < 0 || !is_sub) {
+      messages_.push_back("submit: no submit program " + name + ".SUB among the modules");
+      vm_->fail_at(krl::Err::NotExecutedYet, "no submit program " + name + ".SUB", {},
+                   main_module_);
+      state_ = ProgramState::Error;
+      return false;
+    }
+    sub_ = std::make_unique<Interpreter>(*image_, *clock_, *vm_);
+    sub_->set_message_window(&window_);
+    sub_->set_digin_source(options.io);
+    sub_->bind_host_functions(host_);
+    sub_->start(code);
+  }
   last_flush_ = last_tick_ = clock_->now();
   ticker_ = std::make_unique<system::Ticker>(*clock_, options.ipo_cycle);
   state_ = ProgramState::Selected;
   return true;
+}
+
+void ProgramRun::update_step_mode() {
+  if (pro_mode_ == nullptr) pro_mode_ = image_->find_static("$PRO_MODE");
+  StepMode m = StepMode::Go;
+  if (pro_mode_ != nullptr && vm_->statics_valid()[pro_mode_->first]) {
+    // ENUM PRO_MODE GO,MSTEP,ISTEP,PSTEP,BSTEP,CSTEP (ordinals from 1); BSTEP steps like ISTEP.
+    switch (vm_->statics()[pro_mode_->first]) {
+      case 2:
+        m = StepMode::MStep;
+        break;
+      case 3:
+      case 5:
+        m = StepMode::IStep;
+        break;
+      case 4:
+        m = StepMode::PStep;
+        break;
+      case 6:
+        m = StepMode::CStep;
+        break;
+      default:
+        break;
+    }
+  }
+  if (m != vm_->step_mode()) {
+    vm_->set_step(m);
+    if (m != StepMode::Go) vm_->arm_step();
+  }
 }
 
 bool ProgramRun::set_override(double percent) {
@@ -233,69 +291,7 @@ bool ProgramRun::write_variable(const std::string& path, const std::string& valu
     error = "no program";
     return false;
   }
-  const Interpreter::Resolved r = vm_->resolve(path);
-  if (!r.found || r.type == nullptr) {
-    error = "unknown variable " + path;
-    return false;
-  }
-  std::uint32_t bits = 0;
-  const std::string v = krl::to_upper_ascii(value);
-  char* end = nullptr;
-  switch (r.type->kind) {
-    case krl::TypeKind::Int: {
-      const long x = std::strtol(v.c_str(), &end, 10);
-      if (v.empty() || *end != '\0' || x < INT32_MIN || x > INT32_MAX) {
-        error = "not an INT: " + value;
-        return false;
-      }
-      bits = static_cast<std::uint32_t>(static_cast<std::int32_t>(x));
-      break;
-    }
-    case krl::TypeKind::Real: {
-      const float x = std::strtof(v.c_str(), &end);
-      if (v.empty() || *end != '\0' || !std::isfinite(x)) {
-        error = "not a REAL: " + value;
-        return false;
-      }
-      bits = std::bit_cast<std::uint32_t>(x);
-      break;
-    }
-    case krl::TypeKind::Bool:
-      if (v != "TRUE" && v != "FALSE") {
-        error = "not a BOOL: " + value;
-        return false;
-      }
-      bits = v == "TRUE" ? 1 : 0;
-      break;
-    case krl::TypeKind::Enum: {
-      const std::string name = !v.empty() && v[0] == '#' ? v.substr(1) : v;
-      bool found = false;
-      for (std::size_t i = 0; i < r.type->values.size(); ++i) {
-        if (std::string(r.type->values[i]) == name) {
-          bits = static_cast<std::uint32_t>(i + 1);
-          found = true;
-        }
-      }
-      if (!found) {
-        error = "not a value of the ENUM: " + value;
-        return false;
-      }
-      break;
-    }
-    default:
-      error = "only INT, REAL, BOOL and ENUM variables can be written";
-      return false;
-  }
-  if (const StaticVar* in = in_var_; in && r.addr < 0 &&
-                                     static_cast<std::uint32_t>(~r.addr) >= in->first &&
-                                     static_cast<std::uint32_t>(~r.addr) < in->first + in->count) {
-    error = "inputs cannot be written";
-    return false;
-  }
-  *vm_->cell_at(r.addr) = bits;
-  *vm_->valid_at(r.addr) = 1;
-  vm_->note_write(r.addr);
-  return true;
+  return vm_->write_text(path, value, error);
 }
 
 void ProgramRun::wait_next() {
@@ -307,6 +303,9 @@ bool ProgramRun::start() {
   if (vm_->status() == RunStatus::Halted) vm_->resume();
   motion_->main_run().start();
   state_ = ProgramState::Running;
+  step_wait_ = false;
+  update_step_mode();
+  vm_->arm_step();  // the next step starts here (#MSTEP, #ISTEP, #PSTEP, #CSTEP)
   return true;
 }
 
@@ -322,6 +321,7 @@ bool ProgramRun::reset() {
   motion_->main_run().reset();
   vm_->start(main_code_);
   persist_flush();
+  window_.clear_program_messages();  // dialogs and Clear_P_Reset messages (KSS 8)
   state_ = ProgramState::Selected;
   return true;
 }
@@ -330,6 +330,7 @@ bool ProgramRun::cancel() {
   if (state_ == ProgramState::None || !vm_) return false;
   motion_->main_run().reset();
   persist_flush();
+  window_.clear_program_messages();  // dialogs and Clear_P_Reset messages (KSS 8)
   state_ = ProgramState::None;
   return true;
 }
@@ -376,8 +377,26 @@ void ProgramRun::tick() {
   }
   // 5. the interpreter; at END the program has ended when the robot has
   RunStatus rs = vm_->status();
-  if (running && rs != RunStatus::Error && rs != RunStatus::Ended) {
+  if (running) update_step_mode();
+  if (running && step_wait_) {
+    // A step ended: the robot finishes the motion(s) of the step, then the program stops.
+    if (motion_->idle()) {
+      step_wait_ = false;
+      motion_->main_run().stop();
+      state_ = ProgramState::Stopped;
+    }
+  } else if (running && rs != RunStatus::Error && (rs != RunStatus::Ended || vm_->routines_due())) {
     rs = vm_->run(options_.budget_per_tick);
+    if (vm_->take_step_hit()) {
+      // #CSTEP: an approximated motion runs on into the next one; the others stop exactly
+      // (they run without advance processing).
+      if (vm_->step_mode() == StepMode::CStep && motion_->main_run().last_wants_approx()) {
+        vm_->arm_step();
+      } else {
+        step_wait_ = true;
+        motion_->program_end();  // no successor: exact positioning at the step's last point
+      }
+    }
   }
   update_wait_message();
   if (rs == RunStatus::Error && state_ != ProgramState::Error) {
@@ -399,10 +418,22 @@ void ProgramRun::tick() {
     // HALT: the program stops; the last motion is completed (manual 4.4).
     state_ = ProgramState::Stopped;
   }
+  // 5b. the submit interpreter, whatever the robot program does
+  if (sub_) {
+    const RunStatus ss = sub_->status();
+    if (ss != RunStatus::Error && ss != RunStatus::Ended)
+      sub_->run(options_.submit_budget_per_tick);
+    if (sub_->status() == RunStatus::Error && !sub_error_reported_) {
+      const RuntimeError& e = sub_->error();
+      window_.add(system::MessageKind::Ack, static_cast<std::int32_t>(e.code), e.module,
+                  clock_->now(), "submit: " + e.message());
+      sub_error_reported_ = true;
+    }
+  }
   // 6. outputs to the plugins; 7. observers
   if (options_.io) options_.io->outputs(*this);
   if (options_.observer) options_.observer->tick(*this);
-  if (persistence_ && now - last_flush_ >= options_.flush_interval) {
+  if ((persistence_ || datalist_listener_) && now - last_flush_ >= options_.flush_interval) {
     persist_flush();
     last_flush_ = now;
   }
@@ -450,8 +481,22 @@ void ProgramRun::update_wait_message() {
 }
 
 void ProgramRun::persist_flush() {
-  if (!persistence_ || !vm_) return;
-  persistence_->update(vm_->take_dirty(), vm_->statics().data(), vm_->statics_valid().data());
+  if (!vm_ || (!persistence_ && !datalist_listener_)) return;
+  const std::vector<std::uint32_t> dirty = vm_->take_dirty();
+  if (datalist_listener_ && !dirty.empty()) {
+    DatalistChangeEvent ev;
+    ev.robot_time_s = robot_time_s();
+    for (const std::uint32_t i : dirty) {
+      const StaticVar& sv = image_->statics[i];
+      ev.module = sv.module;
+      ev.variable = sv.name;
+      ev.value = krl_text(sv.type, vm_->statics().data() + sv.first,
+                          vm_->statics_valid().data() + sv.first);
+      datalist_listener_(ev);
+    }
+  }
+  if (!persistence_) return;
+  persistence_->update(dirty, vm_->statics().data(), vm_->statics_valid().data());
   persistence_->flush(messages_);
 }
 
@@ -533,6 +578,11 @@ void ProgramRun::write_dump(system::JsonWriter& w, RunEnd end) const {
     w.key("source").value(m.source);
     w.key("time_s").value(static_cast<double>(m.time) / 1e9);
     w.key("text").value(m.text);
+    if (m.kind == system::MessageKind::Dialog) {
+      w.key("softkeys").begin_array();
+      for (const std::string& k : m.softkeys) w.value(k);
+      w.end_array();
+    }
     w.end_object();
   }
   w.end_array();

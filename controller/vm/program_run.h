@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -52,11 +53,13 @@ class TickObserver {
 
 /// The I/O plugins' side of the tick (DESIGN.md steps 1 and 6), e.g. the plugin host of a cell:
 /// copies the plugins' inputs into the $IN/$ANIN cells and the $OUT/$ANOUT cells out.
-class IoLink {
+/// It also serves the static reads of $DIGIN1..6 when a plugin owns them (DiginSource).
+class IoLink : public DiginSource {
  public:
-  virtual ~IoLink() = default;
   virtual void inputs(ProgramRun& run) = 0;
   virtual void outputs(ProgramRun& run) = 0;
+  bool digin_request(int, std::uint32_t&) override { return false; }
+  bool digin_poll(int, std::uint32_t, std::int32_t&, bool&) override { return false; }
 };
 
 /// Directory of the shipped robot models (configs/robots): $KRCELL_ROBOTS_DIR if set, else
@@ -78,6 +81,11 @@ struct RunOptions {
   /// Set (e.g. by a SIGTERM handler) to shut down: the run stops at the next tick, the data
   /// lists are flushed, run() returns Stopped.
   const std::atomic<bool>* shutdown = nullptr;
+  /// Submit program (a .SUB module of the program, e.g. "SPS"): started by begin() and run by
+  /// the submit interpreter after the robot interpreter in every tick (DESIGN.md step 5),
+  /// independent of the robot program's state; "" for none.
+  std::string submit;
+  std::uint64_t submit_budget_per_tick = 20'000;  ///< its instructions per tick
   /// $MODE_OP at start: "T1", "T2", "AUT" or "EX".
   std::string mode_op = "T1";
   /// The robot (default: kr6-2 from default_robots_dir()).
@@ -88,6 +96,14 @@ struct RunOptions {
   IoLink* io = nullptr;
 };
 
+/// A persistent (data-list) variable changed: its value after the change, as KRL text.
+struct DatalistChangeEvent {
+  std::string module;    ///< declaring module, e.g. "$CONFIG" or the program's data list
+  std::string variable;  ///< upper case
+  std::string value;     ///< KRL literal text ("5", "{X 1.0,Y 2.0}")
+  double robot_time_s = 0;
+};
+
 /// Main-run or advance-run pointer: module and line.
 struct ProgramPointer {
   std::string module;
@@ -96,12 +112,14 @@ struct ProgramPointer {
 
 class ProgramRun {
  public:
-  /// Checks and compiles `main` (its .DAT beside it is added) with the further paths. Returns
+  /// Checks and compiles `main` (its .DAT beside it is added) with the further paths; `host`:
+  /// KRL functions of the host and plugins (vm/host_functions.h). Returns
   /// null when there are compile errors; they are in `checked()` / `compile_diagnostics()`.
   static std::unique_ptr<ProgramRun> load(const std::string& main,
                                           const std::vector<std::string>& more,
                                           std::unique_ptr<krl::CheckResult>& checked,
-                                          krl::DiagnosticSink& compile_diags);
+                                          krl::DiagnosticSink& compile_diags,
+                                          const HostFunctions& host = {});
 
   /// Runs until the end, an error, a HALT (stopped) or the time limit: begin(), start(), and
   /// tick() on the clock.
@@ -140,11 +158,21 @@ class ProgramRun {
   /// An input change now (the sim plugin's command, the pendant's I/O screen).
   void inject_input(const InputEvent& ev);
   /// Writes a variable of the main program or a data list from its KRL value text
-  /// ("5", "2.5", "TRUE", "#VAR", "'text'"): scalars only. False with the reason.
+  /// ("5", "2.5", "TRUE", "#VAR", "\"text\"", "{X 1,Y 2,Z 3}" — vm/value_text.h). Aggregates
+  /// change only the components they name. False with the reason; then nothing changed.
   bool write_variable(const std::string& path, const std::string& value, std::string& error);
   /// Writes the changed data lists now.
   void flush() { persist_flush(); }
+  /// Called on the tick thread at each data-list flush (at most every flush_interval, and at
+  /// the end, stop, reset) for every persistent variable changed since the previous flush, also
+  /// when persistence is off. Must be cheap (queue the event).
+  void set_datalist_listener(std::function<void(const DatalistChangeEvent&)> fn) {
+    datalist_listener_ = std::move(fn);
+  }
   system::MessageWindow& message_window_mut() { return window_; }
+  /// The submit interpreter (null without RunOptions::submit): Ready/WaitFor/... while it
+  /// runs, Ended or Error when it stopped (the error is in the message window).
+  const Interpreter* submit_interpreter() const { return sub_.get(); }
 
   double robot_time_s() const;
   const RuntimeError& error() const { return vm_->error(); }
@@ -179,11 +207,14 @@ class ProgramRun {
  private:
   ProgramRun() = default;
   const krl::CheckResult* checked_ = nullptr;
+  HostFunctions host_;  ///< functions of the host and plugins (CALL_HOST)
   std::unique_ptr<Image> image_;
   std::unique_ptr<system::VirtualClock> vclock_;
   std::unique_ptr<system::RealClock> rclock_;
   system::Clock* clock_ = nullptr;
   std::unique_ptr<Interpreter> vm_;
+  std::unique_ptr<Interpreter> sub_;  ///< submit interpreter (shares vm_'s statics)
+  bool sub_error_reported_ = false;
   RunOptions options_;
   ProgramState state_ = ProgramState::None;
   const StaticVar* in_var_ = nullptr;
@@ -201,9 +232,15 @@ class ProgramRun {
   std::int32_t main_code_ = -1;
   std::string main_module_;
   std::unique_ptr<Persistence> persistence_;
+  std::function<void(const DatalistChangeEvent&)> datalist_listener_;
   std::vector<std::string> messages_;
 
   // system_vars.cpp: values at load and the cyclic evaluations of DESIGN.md step 2.
+  // Program run modes ($PRO_MODE): a step ended at a statement boundary; the program becomes
+  // Stopped when the robot stands.
+  void update_step_mode();
+  bool step_wait_ = false;
+  const StaticVar* pro_mode_ = nullptr;
   const StaticVar* timer_ = nullptr;
   const StaticVar* timer_stop_ = nullptr;
   const StaticVar* timer_flag_ = nullptr;

@@ -162,16 +162,23 @@ void run_program(const std::vector<std::string>& files, const std::vector<Expect
   for (const Expectation& e : expects) {
     if (e.kind == ExpectKind::RuntimeError) {
       want_error = true;
-      const bool ok = end == krcell::vm::RunEnd::Error &&
-                      static_cast<int>(run->error().code) == e.number &&
-                      run->error().pos.line == e.line;
+      // Number, file, line and (when the expectation gives it) column of the stop.
+      const krcell::vm::RuntimeError& err = run->error();
+      const std::string err_file = err.pos.file < checked->sources.size()
+                                       ? canonical(checked->sources.file(err.pos.file).path)
+                                       : std::string();
+      const bool ok = end == krcell::vm::RunEnd::Error && static_cast<int>(err.code) == e.number &&
+                      err_file == e.file && err.pos.line == e.line &&
+                      (!e.col || err.pos.col == *e.col);
       if (!ok) {
         r.pass = false;
         rep << "  " << show(e.file) << ":" << e.line << ":\n    Expected: runtime error "
-            << e.number << "\n    Got:      " << krcell::vm::run_end_name(end);
+            << e.number;
+        if (e.col) rep << " col " << *e.col;
+        rep << "\n    Got:      " << krcell::vm::run_end_name(end);
         if (end == krcell::vm::RunEnd::Error) {
-          rep << " " << static_cast<int>(run->error().code) << " at line " << run->error().pos.line
-              << " (" << run->error().message() << ")";
+          rep << " " << static_cast<int>(err.code) << " at " << run->error_place() << " ("
+              << err.message() << ")";
         }
         rep << "\n";
       }

@@ -22,6 +22,12 @@ target_compile_definitions(krcell_io_tests PRIVATE
   KRCELL_IO_SOURCE_DIR="${KRCELL_SOURCE_DIR}")
 add_dependencies(krcell_io_tests krcell_plugin_sim krcell_plugin_digin krcell_plugin_analog
                  krcell_plugin_test_lossy krcell_plugin_test_badabi krcell_plugin_test_noabi)
+# The demo cell (SimPlugin.DemoCellRuns) names the vision plugin too.
+if(TARGET krcell_plugin_vision)
+  add_dependencies(krcell_io_tests krcell_plugin_vision)
+else()
+  target_compile_definitions(krcell_io_tests PRIVATE KRCELL_IO_NO_VISION=1)
+endif()
 gtest_discover_tests(krcell_io_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "io")
 
 # The tick path allocates nothing (replaces global operator new: its own binary; not with the

@@ -59,6 +59,9 @@ TEST(SimPlugin, LoopbackWithoutDelayShowsNextTick) {
 
 TEST(SimPlugin, DemoCellRuns) {
   // configs/cells/demo.yaml through the production loader, 6 s of robot time.
+#ifdef KRCELL_IO_NO_VISION
+  GTEST_SKIP() << "the demo cell names the vision plugin, not built (KRCELL_WITH_VISION=OFF)";
+#endif
   Cell c;
   c.cfg = load_cell_plugins(std::string(KRCELL_IO_SOURCE_DIR) + "/configs/cells/demo.yaml",
                             IoSize::k1024);

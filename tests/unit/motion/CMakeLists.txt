@@ -29,6 +29,7 @@ add_executable(krcell_main_run_tests
   main_run_test.cpp
   main_run_correction_test.cpp
   main_run_manual_test.cpp
+  main_run_pathpoints_test.cpp
   main_run_property_test.cpp
 )
 target_link_libraries(krcell_main_run_tests PRIVATE krcell_motion GTest::gtest_main krcell_warnings)

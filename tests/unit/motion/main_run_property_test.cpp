@@ -37,11 +37,11 @@ struct Info {
 
 // Tolerances (stated): axis velocity <= machine data * (1 + kVelTol); axis acceleration <=
 // machine data * kAccFactor (PTP blends are exact; CP paths and blends through the IK are
-// bounded with sampled estimates of dq/ds and d2q/ds2; near the wrist the soak run reaches
-// 1.16);
+// bounded with sampled estimates of dq/ds and d2q/ds2 and, in blends, half of the limit kept
+// for the curvature part: the default run measures 0.99; before that share it reached 1.25);
 // path speed <= programmed * 1.01.
 constexpr double kVelTol = 0.02;
-constexpr double kAccFactor = 1.25;
+constexpr double kAccFactor = 1.02;
 
 struct Case {
   const char* model;

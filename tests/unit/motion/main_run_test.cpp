@@ -544,7 +544,9 @@ TEST(MainRun, RepeatedRequestsPlanIdentically) {
   const std::vector<Sample> first = leg(p), again = leg(p);
   ASSERT_EQ(first.size(), again.size());
   for (std::size_t k = 0; k < first.size(); ++k) {
-    for (int i = 0; i < 6; ++i) ASSERT_EQ(first[k].axes[i], again[k].axes[i]) << k;
+    // Equal plans; the setpoints may differ in the last bits because program time runs on
+    // (each block is evaluated at tau - t0 with a larger tau).
+    for (int i = 0; i < 6; ++i) ASSERT_NEAR(first[k].axes[i], again[k].axes[i], 1e-9) << k;
   }
   MotionParams slower = p;
   slower.vel_cp = 0.25;
