@@ -24,6 +24,7 @@ add_library(krcell_vision STATIC
   cli.cpp
   synth/render.cpp  # synthetic renderer: tests, benchmarks, `krcell-vision render`
   synth/drift.cpp   # drifting-workpiece sequence with ground truth
+  synth/demo_cell.cpp  # the demo cell's recorded calibration images
 )
 target_include_directories(krcell_vision PUBLIC ${KRCELL_SOURCE_DIR})
 target_link_libraries(krcell_vision

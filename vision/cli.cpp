@@ -22,6 +22,7 @@
 #include "vision/json.h"
 #include "vision/pose.h"
 #include "vision/source.h"
+#include "vision/synth/demo_cell.h"
 #include "vision/synth/drift.h"
 #include "vision/synth/render.h"
 #include "vision/tracker.h"
@@ -458,7 +459,18 @@ int vision_render_main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--lost-from", ds.lost_from_s, "drift: board covered from (s)");
   app.add_option("--lost-to", ds.lost_to_s, "drift: board covered until (s)");
+  bool demo_cell = false;
+  app.add_flag("--demo-cell", demo_cell,
+               "write the demo cell's calibration images instead (vision/synth/demo_cell.h; "
+               "checked in as configs/cells/demo/vision)");
   if (int r = parse(app, argc, argv); r >= 0) return done_parse(r);
+  if (demo_cell) {
+    return guarded([&] {
+      synth::write_demo_cell_images(out);
+      std::cout << "wrote the demo cell's calibration images to " << out << "\n";
+      return kExitOk;
+    });
+  }
   if (drift) {
     return guarded([&] {
       synth::write_drift_sequence(out, ds);

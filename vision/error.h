@@ -31,6 +31,8 @@ enum class VisionErrc : int {
   kCameraUnavailable = 9618,    // live camera device missing or cannot be opened / read
   kNoImageSource = 9619,        // calibration requested without images or a configured source
   kBusy = 9620,                 // a calibration is already running (CalibrationService)
+  // 9621..9623: messages of the tracking plugin (board lost / found again / source failed)
+  kKrlCallInvalid = 9624,  // VISION_CALIB_BASE called wrongly (arguments, poll without call)
 };
 
 /// Exception thrown at the edges (loading files, CLI). Hot paths return status values instead.

@@ -42,3 +42,24 @@ plugins:
       channels:                     # SIGNAL $DIGIN3 $IN[1000] TO $IN[1011], $STROBE3 $OUT[1000]
         - {digin: 3, inputs: "1000-1011", code: unsigned, strobe: 1000, strobe_level: true,
            latch_ms: 12}
+  - name: vision                  # calibration only (no `channels`): offers the KRL function
+    type: vision                  # STATUS = VISION_CALIB_BASE(3) from the `vision:` section
+vision:                           # docs/vision.md
+  camera: demo/vision/camera.yaml  # the simulated 1280 x 960 camera (= configs/cameras/sim-*)
+  detector: {family: tag36h11, decimate: 2, sigma: 0, threads: 1, refine_edges: true}
+  placement:                      # fixed camera 1 m above the workpiece table, looking down
+    mode: fixed
+    pose: {x: 850, y: 320, z: 1000, a: 0, b: 0, c: 180}
+  bases:
+    - base: 3                     # BASE_DATA[3]: the workpiece (truth in demo/vision/truth.yaml)
+      board:
+        family: tag36h11
+        tags:
+          - {id: 0, size: 100, pose: {x: -125, y: 125}}
+          - {id: 1, size: 100, pose: {x: 125, y: 125}}
+          - {id: 2, size: 100, pose: {x: -125, y: -125}}
+          - {id: 3, size: 100, pose: {x: 125, y: -125}}
+      limits: {max_rms_px: 1.0, outlier_px: 2.0, min_tags: 2, max_position_sigma_mm: 1.0,
+               max_rotation_sigma_deg: 0.2}
+  # Recorded images (krcell-vision render --demo-cell); a real cell: {camera: /dev/video0}.
+  source: {sequence: demo/vision, calibration_frames: 2}

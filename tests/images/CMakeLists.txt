@@ -35,6 +35,25 @@ krcell_image_test(test_vision_plugin)
 target_link_libraries(test_vision_plugin PRIVATE krcell_io)
 add_dependencies(test_vision_plugin krcell_plugin_vision)
 
+# KRL programs through vm::ProgramRun with the plugin host in the tick (cell_rig.h): the $TECHIN
+# end-to-end test over the recorded drift sequence.
+krcell_image_test(test_techin_e2e)
+target_link_libraries(test_techin_e2e PRIVATE krcell_io)
+add_dependencies(test_techin_e2e krcell_plugin_vision)
+# VISION_CALIB_BASE(n): the host function alone and through a KRL program.
+krcell_image_test(test_calib_base_krl)
+target_link_libraries(test_calib_base_krl PRIVATE krcell_io krcell_plugin_vision_static)
+add_dependencies(test_calib_base_krl krcell_plugin_vision)
+# The demo cell's vision section, plugin entry and recorded images (configs/cells/demo*).
+krcell_image_test(test_demo_cell)
+target_link_libraries(test_demo_cell PRIVATE krcell_io)
+add_dependencies(test_demo_cell krcell_plugin_vision)
+foreach(p krcell_plugin_sim krcell_plugin_digin)  # the demo cell's other plugins
+  if(TARGET ${p})
+    add_dependencies(test_demo_cell ${p})
+  endif()
+endforeach()
+
 # Its tick allocates nothing (replaces global operator new: its own binary; not with the
 # sanitizers, whose allocator interposes operator new itself).
 if(NOT KRCELL_SANITIZE)

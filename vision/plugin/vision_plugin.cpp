@@ -13,9 +13,11 @@
 #include <vector>
 
 #include "io/params.h"
+#include "vision/calibration_service.h"
 #include "vision/config.h"
 #include "vision/config_dat.h"
 #include "vision/error.h"
+#include "vision/plugin/calib_function.h"
 #include "vision/source.h"
 #include "vision/tracker.h"
 
@@ -31,12 +33,19 @@ using io::RobotTime;
 constexpr std::uint16_t kMsgBoardLost = 9621;
 constexpr std::uint16_t kMsgBoardFound = 9622;
 constexpr std::uint16_t kMsgSourceFailed = 9623;
+constexpr std::uint16_t kMsgCalibrated = 9625;
 
 double seconds(RobotTime t) {
   return std::chrono::duration<double>(t).count();
 }
 double steady_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+/// A node that tests false, like a missing key (a default-constructed YAML::Node is a defined
+/// null node, which tests true).
+YAML::Node absent() {
+  return YAML::Node(YAML::NodeType::Undefined);
 }
 
 /// One tracked frame as handed from the tracking thread to the tick.
@@ -60,12 +69,56 @@ struct Settings {
   bool preload = true;
   std::size_t buffer_frames = 256;
   std::string device_name;
-  int reference_base = 0;  // > 0: the reference is BASE_DATA[reference_base] of config_dat
+  int reference_base = 0;     // > 0: the reference is BASE_DATA[reference_base] of config_dat
+  bool tracking = true;       // channels mapped: track the board and drive $ANIN
+  bool krl_functions = true;  // offer VISION_CALIB_BASE(n)
+};
+
+/// What VISION_CALIB_BASE's outcome messages need; shared with the function object, which the
+/// program may hold longer than the plugin keeps its message sink.
+struct Notifier {
+  std::mutex mutex;
+  io::MessageSink* sink = nullptr;  // null after shutdown()
+  std::string instance, device;
+  std::atomic<std::int64_t> now_ns{0};  // robot time of the latest read_inputs()
+
+  void post(const CalibrationOutcome& o) {
+    std::string text;
+    io::MessageKind kind = io::MessageKind::kWarning;
+    std::uint16_t number = static_cast<std::uint16_t>(o.status);
+    if (o.ok()) {
+      kind = io::MessageKind::kInfo;
+      number = kMsgCalibrated;
+      char buf[96];
+      std::snprintf(buf, sizeof buf, " calibrated: RMS %.2f px, %d tag(s)", o.result.rms_px,
+                    o.result.tags_used);
+      text = "BASE_DATA[" + std::to_string(o.base) + "]" + buf;
+    } else {
+      // "file:line:col: error NNNN: text" -> the text (the window shows the number).
+      text = o.message;
+      const std::size_t at = text.find(": error ");
+      if (at != std::string::npos) {
+        const std::size_t colon = text.find(": ", at + 8);
+        if (colon != std::string::npos) text = text.substr(colon + 2);
+      }
+      text = "VISION_CALIB_BASE(" + std::to_string(o.base) + "): " + text;
+    }
+    std::lock_guard<std::mutex> g(mutex);
+    if (!sink) return;
+    sink->post(io::IoMessage::make(kind, number, RobotTime(now_ns.load(std::memory_order_relaxed)),
+                                   instance, device, text));
+  }
 };
 
 class VisionPlugin final : public io::Plugin {
  public:
-  ~VisionPlugin() override { stop_worker(); }
+  ~VisionPlugin() override {
+    stop_worker();
+    if (notifier_) {
+      std::lock_guard<std::mutex> g(notifier_->mutex);
+      notifier_->sink = nullptr;
+    }
+  }
 
   io::PluginInfo info() const noexcept override {
     return {"vision", "1.0", io::PluginInfo::Role::kDevice};
@@ -79,10 +132,33 @@ class VisionPlugin final : public io::Plugin {
     Settings s;
     try {
       ParamReader p(params);
-      p.allow_keys(
-          params, "",
-          {"vision", "source", "base", "reference", "channels", "full_scale_mm", "latency_ms",
-           "compensate", "max_predict_ms", "max_gap_s", "stale_ms", "preload", "buffer_frames"});
+      p.allow_keys(params, "",
+                   {"vision", "source", "base", "reference", "channels", "full_scale_mm",
+                    "latency_ms", "compensate", "max_predict_ms", "max_gap_s", "stale_ms",
+                    "preload", "buffer_frames", "krl_functions"});
+      s.tracking = params.IsMap() && params["channels"];
+      s.krl_functions = p.boolean(params, "", "krl_functions", true);
+      if (!s.tracking) {
+        // Calibration only (VISION_CALIB_BASE): the tracking parameters have no meaning.
+        for (const char* k :
+             {"base", "reference", "full_scale_mm", "latency_ms", "compensate", "max_predict_ms",
+              "max_gap_s", "stale_ms", "preload", "buffer_frames"}) {
+          if (params[k]) {
+            throw ParamError(k,
+                             std::string("tracking parameter '") + k +
+                                 "' without 'channels' (map the offsets to $ANIN channels: "
+                                 "{x: 10, y: 11, z: 12}, or drop it for a calibration-only "
+                                 "instance)",
+                             params[k]);
+          }
+        }
+        if (!s.krl_functions) {
+          throw ParamError("channels",
+                           "nothing to do: no 'channels' (tracking) and krl_functions: false",
+                           params);
+        }
+      }
+      cycle_ = ctx.cycle_time;
       load_vision(ctx, params, s);
       const VisionConfig& v = s.vision;
       s.source = v.source;
@@ -101,35 +177,7 @@ class VisionPlugin final : public io::Plugin {
                          "({sequence: DIR} | {video: FILE} | {camera: /dev/videoN})",
                          params);
       }
-      const int base = static_cast<int>(p.integer(
-          params, "", "base",
-          v.tracking.base > 0 ? std::optional<long long>(v.tracking.base) : std::nullopt, 1, 32));
-      const BaseConfig* bc = v.find_base(base);
-      if (!bc) {
-        throw ParamError(
-            "base", "vision config has no 'bases' entry (board) for base " + std::to_string(base),
-            params.IsMap() ? params["base"] : params);
-      }
-      s.tracker.board = bc->board;
-      s.tracker.limits = bc->limits;
-      s.tracker.T_world_cam = v.T_world_cam;
-      s.tracker.full_scale_mm =
-          p.number(params, "", "full_scale_mm", v.tracking.full_scale_mm, 1e-6, 1e6);
-      s.tracker.max_gap_s = p.number(params, "", "max_gap_s", v.tracking.max_gap_s, 0.0, 3600.0);
-      s.tracker.latency_ms = 0;  // prediction is done per tick here
-      read_reference(p, params, base, s);
-      s.latency_s = p.number(params, "", "latency_ms", v.tracking.latency_ms, 0.0, 10000.0) / 1e3;
-      s.compensate = p.boolean(params, "", "compensate", true);
-      s.max_predict_s = p.number(params, "", "max_predict_ms", 100.0, 0.0, 10000.0) / 1e3;
-      s.stale_s = p.number(params, "", "stale_ms", 200.0, 1.0, 600000.0) / 1e3;
-      const bool live = s.source.kind == SourceConfig::Kind::kCamera;
-      s.preload = p.boolean(params, "", "preload", !live);
-      if (live && s.preload) {
-        throw ParamError("preload", "a live camera cannot be preloaded", params["preload"]);
-      }
-      s.buffer_frames =
-          static_cast<std::size_t>(p.integer(params, "", "buffer_frames", 256, 2, 1 << 20));
-      read_channels(p, params, ctx, owns, s);
+      if (s.tracking) configure_tracking(p, params, ctx, owns, s);
       // Open the source now: a missing camera or folder is a configuration error.
       try {
         source_ = open_source(s.source, v.camera);
@@ -138,6 +186,7 @@ class VisionPlugin final : public io::Plugin {
                          params.IsMap() && params["source"] ? params["source"] : params);
       }
       s.device_name = source_->describe();
+      if (!s.tracking) source_.reset();  // the calibration opens its own
     } catch (const ParamError& e) {
       return e.result();
     } catch (const YAML::Exception& e) {
@@ -147,12 +196,24 @@ class VisionPlugin final : public io::Plugin {
     messages_ = ctx.messages;
     instance_ = ctx.instance;
     source_used_ = false;
+    make_krl_functions();
     state_ = io::LifecycleState::kInactive;
     return Result::success();
   }
 
+  std::vector<std::shared_ptr<vm::HostFunction>> krl_functions() override {
+    if (!calib_) return {};
+    return {calib_};
+  }
+
   Result activate() override {
     if (state_ != io::LifecycleState::kInactive) return Result::failure("", "not configured");
+    cycles_.store(0);
+    if (!settings_.tracking) {
+      // Calibration only: nothing runs between calls of VISION_CALIB_BASE.
+      state_ = io::LifecycleState::kActive;
+      return Result::success();
+    }
     try {
       if (source_used_ || !source_)
         source_ = open_source(settings_.source, settings_.vision.camera);
@@ -206,6 +267,8 @@ class VisionPlugin final : public io::Plugin {
 
   io::CycleStatus read_inputs(RobotTime now, io::InputExchange& io) noexcept override {
     cycles_.fetch_add(1, std::memory_order_relaxed);
+    if (notifier_) notifier_->now_ns.store(now.count(), std::memory_order_relaxed);
+    if (!settings_.tracking) return io::CycleStatus::kOk;
     const bool live = source_ && source_->live();
     double t_now;  // in the samples' time domain
     if (live) {
@@ -281,6 +344,10 @@ class VisionPlugin final : public io::Plugin {
 
   void shutdown() noexcept override {
     stop_worker();
+    if (notifier_) {
+      std::lock_guard<std::mutex> g(notifier_->mutex);
+      notifier_->sink = nullptr;  // a program may still hold VISION_CALIB_BASE
+    }
     source_.reset();
     state_ = io::LifecycleState::kFinalized;
   }
@@ -307,8 +374,64 @@ class VisionPlugin final : public io::Plugin {
   }
 
  private:
+  void configure_tracking(const ParamReader& p, const YAML::Node& params,
+                          const io::PluginContext& ctx, const io::Ownership& owns, Settings& s) {
+    const VisionConfig& v = s.vision;
+    const int base = static_cast<int>(p.integer(
+        params, "", "base",
+        v.tracking.base > 0 ? std::optional<long long>(v.tracking.base) : std::nullopt, 1, 32));
+    const BaseConfig* bc = v.find_base(base);
+    if (!bc) {
+      throw ParamError(
+          "base", "vision config has no 'bases' entry (board) for base " + std::to_string(base),
+          params.IsMap() ? params["base"] : params);
+    }
+    s.tracker.board = bc->board;
+    s.tracker.limits = bc->limits;
+    s.tracker.T_world_cam = v.T_world_cam;
+    s.tracker.full_scale_mm =
+        p.number(params, "", "full_scale_mm", v.tracking.full_scale_mm, 1e-6, 1e6);
+    s.tracker.max_gap_s = p.number(params, "", "max_gap_s", v.tracking.max_gap_s, 0.0, 3600.0);
+    s.tracker.latency_ms = 0;  // prediction is done per tick here
+    read_reference(p, params, base, s);
+    s.latency_s = p.number(params, "", "latency_ms", v.tracking.latency_ms, 0.0, 10000.0) / 1e3;
+    s.compensate = p.boolean(params, "", "compensate", true);
+    s.max_predict_s = p.number(params, "", "max_predict_ms", 100.0, 0.0, 10000.0) / 1e3;
+    s.stale_s = p.number(params, "", "stale_ms", 200.0, 1.0, 600000.0) / 1e3;
+    const bool live = s.source.kind == SourceConfig::Kind::kCamera;
+    s.preload = p.boolean(params, "", "preload", !live);
+    if (live && s.preload) {
+      throw ParamError("preload", "a live camera cannot be preloaded", params["preload"]);
+    }
+    s.buffer_frames =
+        static_cast<std::size_t>(p.integer(params, "", "buffer_frames", 256, 2, 1 << 20));
+    read_channels(p, params, ctx, owns, s);
+  }
+
+  /// VISION_CALIB_BASE(n) on a CalibrationService over this instance's vision config and
+  /// image source (persistence off: the controller writes BASE_DATA[n]).
+  void make_krl_functions() {
+    if (notifier_) {
+      std::lock_guard<std::mutex> g(notifier_->mutex);
+      notifier_->sink = nullptr;  // the previous configuration's function keeps its own
+    }
+    calib_.reset();
+    notifier_.reset();
+    if (!settings_.krl_functions) return;
+    notifier_ = std::make_shared<Notifier>();
+    notifier_->sink = messages_;
+    notifier_->instance = instance_;
+    notifier_->device = settings_.device_name;
+    VisionConfig vc = settings_.vision;
+    vc.source = settings_.source;
+    auto svc = std::make_shared<CalibrationService>(std::move(vc));
+    std::shared_ptr<Notifier> n = notifier_;
+    calib_ = std::make_shared<CalibBaseFunction>(std::move(svc),
+                                                 [n](const CalibrationOutcome& o) { n->post(o); });
+  }
+
   void load_vision(const io::PluginContext& ctx, const YAML::Node& params, Settings& s) {
-    const YAML::Node vn = params.IsMap() ? params["vision"] : YAML::Node();
+    const YAML::Node vn = params.IsMap() ? params["vision"] : absent();
     try {
       if (vn && vn.IsScalar()) {
         fs::path f = vn.as<std::string>();
@@ -335,7 +458,7 @@ class VisionPlugin final : public io::Plugin {
   }
 
   void read_reference(const ParamReader& p, const YAML::Node& params, int base, Settings& s) {
-    const YAML::Node r = params.IsMap() ? params["reference"] : YAML::Node();
+    const YAML::Node r = params.IsMap() ? params["reference"] : absent();
     const std::string kind = !r ? "base_data" : (r.IsScalar() ? r.as<std::string>() : "frame");
     if (kind == "first_frame") {
       s.tracker.reference_from_first = true;
@@ -373,7 +496,7 @@ class VisionPlugin final : public io::Plugin {
 
   void read_channels(const ParamReader& p, const YAML::Node& params, const io::PluginContext& ctx,
                      const io::Ownership& owns, Settings& s) {
-    const YAML::Node c = params.IsMap() ? params["channels"] : YAML::Node();
+    const YAML::Node c = params.IsMap() ? params["channels"] : absent();
     if (!c || !c.IsMap()) {
       throw ParamError("channels", "map the offsets to $ANIN channels: {x: 10, y: 11, z: 12}",
                        c ? c : params);
@@ -512,6 +635,8 @@ class VisionPlugin final : public io::Plugin {
   }
 
   Settings settings_;
+  std::shared_ptr<Notifier> notifier_;
+  std::shared_ptr<CalibBaseFunction> calib_;
   std::atomic<io::LifecycleState> state_{io::LifecycleState::kUnconfigured};
   io::MessageSink* messages_ = nullptr;
   std::string instance_;

@@ -1,4 +1,5 @@
-// The vision I/O plugin (krcell_plugin_vision.so): tracked board offsets as $ANIN channels.
+// The vision I/O plugin (krcell_plugin_vision.so): tracked board offsets as $ANIN channels and
+// the KRL function VISION_CALIB_BASE(n).
 //
 // Cell config:
 //
@@ -25,6 +26,19 @@
 //         stale_ms: 200              # no new valid sample for this long: channels invalid
 //         preload: true              # recorded: track the whole recording in activate()
 //         buffer_frames: 256         # ring between the tracking thread and the tick
+//         krl_functions: true        # offer VISION_CALIB_BASE(n) (calib_function.h); false in
+//                                    # all but one instance when a cell has several
+//
+// Calibration only: without `channels` (and then without `owns` and the tracking keys above,
+// which are errors there) the instance tracks nothing and only offers VISION_CALIB_BASE(n):
+//
+//   plugins:
+//     - name: vision
+//       type: vision                 # the `vision:` section of the cell file
+//
+// VISION_CALIB_BASE(n) grabs vision.source.calibration_frames frames from the instance's
+// source (params.source, else vision.source); results are posted as plugin messages (9625
+// accepted, else the status number with the reason).
 //
 // Offsets: offset = R_refᵀ (p_now − p_ref), mm, in the reference base frame (the board's pose
 // from tracker.h); analog = offset / full_scale_mm, clamped to ±1. With `compensate` the value
