@@ -179,7 +179,8 @@ void report(benchmark::State& state, std::vector<double>& us, std::size_t bytes)
   state.counters["bytes"] = static_cast<double>(bytes);
 }
 
-// range(0): 0 raw Fast DDS writer, 1 bridge, 2 bridge with a SCHED_FIFO publisher thread.
+// range(0): 0 raw Fast DDS writer, 1 bridge with a normally scheduled publisher thread,
+// 2 bridge with a SCHED_FIFO 10 publisher thread (a cell's default, dds.publisher_rt_priority).
 void BM_Latency(benchmark::State& state) {
   Rig& r = rig();
   const bool raw = state.range(0) == 0;

@@ -8,11 +8,13 @@
 #include <string>
 #include <vector>
 
+#include "cell_plugins.h"
 #include "commands.h"
 #include "krl/frontend.h"
 #include "system/atomic_file.h"
 #include "system/json.h"
 #include "usage.h"
+#include "vm/host_functions.h"
 
 namespace krcell::cli {
 namespace {
@@ -134,11 +136,22 @@ int check_main(int argc, char** argv) {
   app.add_flag("--no-system", no_system, "do not load the shipped system modules");
   app.add_flag("--syntax-only", syntax_only, "lex and parse only");
   app.add_flag("-w,--no-warnings", no_warnings, "do not print warnings");
+  std::string config;
+  app.add_option("--config", config,
+                 "cell config: also know the KRL functions its plugins offer (VISION_CALIB_BASE)")
+      ->check(CLI::ExistingFile);
   if (int rc = parse_or_exit(app, argc, argv); rc >= 0) return rc;
 
   krl::CheckOptions opt;
   opt.system_modules = !no_system;
   opt.semantic = !syntax_only;
+  if (!config.empty()) {
+    // Configured, not activated: only their function prototypes are needed.
+    auto plugins = open_cell_plugins(config, false, std::cerr);
+    if (!plugins) return 1;
+    opt.host_prototypes = vm::host_prototypes(plugins->host->krl_functions());
+    plugins->host->shutdown();
+  }
   const auto result = krl::check_paths(paths, opt);
   std::vector<Diagnostic> diags = result->user_diagnostics();
   if (no_warnings)

@@ -4,11 +4,14 @@
 #include <csignal>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "cell_plugins.h"
 #include "commands.h"
 #include "motion/robot_model.h"
+#include "serve_cell.h"
 #include "usage.h"
 #include "vm/program_run.h"
 #include "vm/trace.h"
@@ -25,7 +28,8 @@ extern "C" void on_shutdown_signal(int) {
 int run_main(int argc, char** argv) {
   CLI::App app{
       "Selects and starts a KRL program MAIN.src with the given modules on the default cell\n"
-      "(sim I/O). Exit codes: 0 ended, 1 compile errors, 2 usage, 3 runtime error, 4 timeout.",
+      "(sim I/O), or on the I/O plugins of a cell config (--config). Exit codes: 0 ended,\n"
+      "1 compile errors, 2 usage, 3 runtime error, 4 timeout.",
       "krcell run"};
   std::string main_file;
   std::vector<std::string> more;
@@ -34,7 +38,7 @@ int run_main(int argc, char** argv) {
   double flush_ms = 100;
   double max_time = 0;
   std::vector<std::string> inputs;
-  std::string inputs_file, dump, trace, events, robot;
+  std::string inputs_file, dump, trace, events, robot, config;
   app.add_option("main", main_file, "the main program (.SRC)")->required();
   app.add_option("files", more, "further modules or directories");
   app.add_flag("--fast", fast, "virtual clock, as fast as possible (default: real time)");
@@ -52,6 +56,12 @@ int run_main(int argc, char** argv) {
                  "CSV file, one row per IPO cycle: t,A1..A6,X,Y,Z,A,B,C,VEL,MODULE,LINE,ADV_LINE");
   app.add_option("--events", events, "JSON-lines file of events (outputs, inputs, motions ...)");
   app.add_option("--robot", robot, "robot model from configs/robots (default kr6-2)");
+  std::string submit;
+  app.add_option("--submit", submit,
+                 "submit program (a .SUB module among the files, e.g. SPS) run beside MAIN");
+  app.add_option("--config", config,
+                 "cell config: its I/O plugins (instead of the embedded sim) and robot model")
+      ->check(CLI::ExistingFile);
   std::string mode = "T1";
   app.add_option("--mode", mode, "operating mode $MODE_OP: T1 (default), T2, AUT, EX")
       ->check(CLI::IsMember({"T1", "T2", "AUT", "EX"}));
@@ -59,6 +69,13 @@ int run_main(int argc, char** argv) {
 
   vm::RunOptions options;
   options.mode_op = mode;
+  options.submit = submit;
+  std::optional<CellPlugins> plugins;
+  if (!config.empty()) {
+    plugins = open_cell_plugins(config, true, std::cerr);
+    if (!plugins) return 1;
+    if (robot.empty()) robot = plugins->model;
+  }
   if (!robot.empty()) {
     try {
       options.robot = motion::find_robot_model(vm::default_robots_dir(), robot);
@@ -124,7 +141,8 @@ int run_main(int argc, char** argv) {
   std::signal(SIGINT, on_shutdown_signal);
   std::unique_ptr<krl::CheckResult> checked;
   krl::DiagnosticSink compile_diags;
-  auto run = vm::ProgramRun::load(main_file, more, checked, compile_diags);
+  auto run = vm::ProgramRun::load(main_file, more, checked, compile_diags,
+                                  plugins ? plugins->host->krl_functions() : vm::HostFunctions{});
   for (const krl::Diagnostic& d : checked->user_diagnostics()) {
     std::cerr << krl::format_diagnostic(checked->sources, d) << "\n";
   }
@@ -137,7 +155,14 @@ int run_main(int argc, char** argv) {
     }
     return 1;
   }
+  std::unique_ptr<serve::HostIo> host_io;
+  if (plugins) {
+    static const std::vector<std::int8_t> kNoForcedInputs;
+    host_io = std::make_unique<serve::HostIo>(*plugins->host, run->image(), 0, kNoForcedInputs);
+    options.io = host_io.get();
+  }
   const vm::RunEnd end = run->run(options);
+  if (plugins) plugins->host->deactivate();
   for (const std::string& m : run->messages()) std::cerr << m << "\n";
   if (end == vm::RunEnd::Error) {
     std::cerr << run->error_place() << ": runtime error " << static_cast<int>(run->error().code)
@@ -147,6 +172,11 @@ int run_main(int argc, char** argv) {
     system::JsonWriter w(true);
     run->write_dump(w, end);
     std::cout << w.str() << "\n";
+  }
+  if (plugins) {
+    // The program holds the plugins' KRL functions: it goes before their shared objects do.
+    run.reset();
+    plugins->host->shutdown();
   }
   switch (end) {
     case vm::RunEnd::Error:

@@ -13,8 +13,11 @@
 #include <pthread.h>
 #include <sched.h>
 
+#include <array>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <mutex>
 #include <thread>
 
@@ -86,7 +89,69 @@ CommandResult refuse(Result r, std::string_view text) {
   return {r, Text(text)};
 }
 
+bool blank(char ch) {
+  return ch == ' ' || ch == '\t';
+}
+
+// A decimal number (strtod syntax, finite) filling the whole of s apart from blanks.
+bool parse_number(std::string_view s, double& v) noexcept {
+  while (!s.empty() && blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && blank(s.back())) s.remove_suffix(1);
+  if (s.empty() || s.size() > 63) return false;
+  char buf[64];
+  std::memcpy(buf, s.data(), s.size());
+  buf[s.size()] = '\0';
+  char* end = nullptr;
+  v = std::strtod(buf, &end);
+  return end == buf + s.size() && std::isfinite(v);
+}
+
+// Soft key number "1".."7" of CMD_DIALOG_ANSWER; 0 if malformed.
+int softkey_number(std::string_view s) noexcept {
+  while (!s.empty() && blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && blank(s.back())) s.remove_suffix(1);
+  return s.size() == 1 && s[0] >= '1' && s[0] <= '7' ? s[0] - '0' : 0;
+}
+
 }  // namespace
+
+bool parse_hotedit_value(std::string_view value, Name& system, Frame& offset) noexcept {
+  while (!value.empty() && blank(value.front())) value.remove_prefix(1);
+  std::size_t sp = 0;
+  while (sp < value.size() && !blank(value[sp])) ++sp;
+  const std::string_view sys = value.substr(0, sp);
+  char up[8] = {};
+  if (sys.empty() || sys.size() > 5) return false;
+  for (std::size_t i = 0; i < sys.size(); ++i)
+    up[i] = (sys[i] >= 'a' && sys[i] <= 'z') ? static_cast<char>(sys[i] - 'a' + 'A') : sys[i];
+  const std::string_view u(up, sys.size());
+  if (u != "BASE" && u != "TCP" && u != "WORLD" && u != "TTS") return false;
+  std::string_view rest = value.substr(sp);
+  double v[6] = {0, 0, 0, 0, 0, 0};
+  for (int k = 0; k < 6; ++k) {
+    const std::size_t comma = rest.find(',');
+    if (!parse_number(rest.substr(0, comma), v[k])) return false;
+    if (comma == std::string_view::npos) break;  // missing trailing values are 0
+    if (k == 5) return false;                    // more than six values
+    rest = rest.substr(comma + 1);
+  }
+  system = u;
+  offset = Frame{v[0], v[1], v[2], v[3], v[4], v[5]};
+  return true;
+}
+
+CommandResult CommandHandler::hotedit(std::string_view, std::string_view, const Frame&) {
+  return {Result::NotSupported, Text("hotedit: not available in this cell")};
+}
+CommandResult CommandHandler::hotedit_undo(std::string_view) {
+  return {Result::NotSupported, Text("hotedit_undo: not available in this cell")};
+}
+CommandResult CommandHandler::hotedit_save() {
+  return {Result::NotSupported, Text("hotedit_save: not available in this cell")};
+}
+CommandResult CommandHandler::dialog_answer(std::uint32_t, int) {
+  return {Result::NotSupported, Text("dialog_answer: not available in this cell")};
+}
 
 CommandResult check_command(const Command& c, Mode mode, bool ack_pending,
                             std::uint32_t input_count) noexcept {
@@ -132,6 +197,28 @@ CommandResult check_command(const Command& c, Mode mode, bool ack_pending,
     case CommandKind::CalibrateBase:
       if (c.number < 1 || c.number > 32)
         return refuse(Result::InvalidArgument, "calibrate_base: number must be 1..32");
+      break;
+    case CommandKind::HotEdit: {
+      Name system;
+      Frame offset;
+      if (!variable_ref(c.name.view()))
+        return refuse(Result::InvalidArgument, "hotedit: name must be a point (variable)");
+      if (!parse_hotedit_value(c.value.view(), system, offset))
+        return refuse(Result::InvalidArgument,
+                      "hotedit: value must be \"BASE|TCP|WORLD|TTS X,Y,Z,A,B,C\" (mm, deg)");
+      break;
+    }
+    case CommandKind::HotEditUndo:
+      if (!c.name.empty() && !variable_ref(c.name.view()))
+        return refuse(Result::InvalidArgument, "hotedit_undo: name must be a point or empty");
+      break;
+    case CommandKind::HotEditSave:
+      break;
+    case CommandKind::DialogAnswer:
+      if (c.number < 1 || c.number > 0x7fffffffLL)
+        return refuse(Result::InvalidArgument, "dialog_answer: number must be a message id >= 1");
+      if (softkey_number(c.value.view()) == 0)
+        return refuse(Result::InvalidArgument, "dialog_answer: value must be a soft key 1..7");
       break;
     default:
       return refuse(Result::UnknownCommand, "unknown command kind");
@@ -189,6 +276,8 @@ struct Bridge::Impl : public fdds::DataReaderListener {
   Channel<m::BaseCalibrationPubSubType> calibration;
   Channel<m::DatalistChangePubSubType> datalists;
   Channel<m::CellConfigPubSubType> config;
+  Channel<m::ProgramTextPubSubType> program;
+  std::uint64_t program_seq = 0;  // under config_mutex
   Channel<m::CommandReplyPubSubType> reply;
   Channel<sensor_msgs::msg::dds_::JointState_PubSubType> joints;
   Channel<geometry_msgs::msg::dds_::PoseStamped_PubSubType> pose;
@@ -208,6 +297,10 @@ struct Bridge::Impl : public fdds::DataReaderListener {
   SpscRing<PendingCommand> command_ring;
   std::mutex request_mutex;
   std::mutex config_mutex;  // publish_config callers
+
+  // Deferred commands waiting for Bridge::complete (tick thread only).
+  std::array<PendingReply, kCommandKindCount> deferred{};
+  std::array<bool, kCommandKindCount> deferred_waiting{};
 
   // Tick-side view of the last published state (read by poll_commands on the same thread).
   Mode last_mode = Mode::T1;
@@ -271,6 +364,7 @@ struct Bridge::Impl : public fdds::DataReaderListener {
     make_writer(calibration, topic_name(c, r, "calibration"), TopicKind::Calibration);
     make_writer(datalists, topic_name(c, r, "datalists"), TopicKind::Datalists);
     make_writer(config, topic_name(c, r, "config"), TopicKind::Config);
+    make_writer(program, topic_name(c, r, "program"), TopicKind::Program);
     make_writer(reply, topic_name(c, r, "command/reply"), TopicKind::CommandReply);
     if (cfg.ros2_mirrors) {
       make_writer(joints, ros_topic_name(c, r, "joint_states"), TopicKind::Ros2);
@@ -359,11 +453,12 @@ struct Bridge::Impl : public fdds::DataReaderListener {
       auto now = std::chrono::steady_clock::now();
       if (now >= next_due) {
         if (const StateSlot* s = state_buf.read()) {
+          // The state first (the latency-critical sample), then the rest of the tick.
           to_msg(s->state, s->ack_pending, state_msg);
+          write(state, state_msg);
           to_msg(s->io, io_msg);
           io_msg.seq(s->state.seq);
           io_msg.robot_time_s(s->state.robot_time_s);
-          write(state, state_msg);
           write(io, io_msg);
           if (cfg.ros2_mirrors) {
             to_joint_state(s->state, joints_msg);
@@ -533,6 +628,22 @@ int Bridge::poll_commands(CommandHandler& h, int max_commands) noexcept {
         case CommandKind::CalibrateBase:
           r = h.calibrate_base(static_cast<std::int32_t>(c.number));
           break;
+        case CommandKind::HotEdit: {
+          Name system;
+          Frame offset;
+          parse_hotedit_value(c.value.view(), system, offset);  // checked above
+          r = h.hotedit(c.name.view(), system.view(), offset);
+          break;
+        }
+        case CommandKind::HotEditUndo:
+          r = h.hotedit_undo(c.name.view());
+          break;
+        case CommandKind::HotEditSave:
+          r = h.hotedit_save();
+          break;
+        case CommandKind::DialogAnswer:
+          r = h.dialog_answer(static_cast<std::uint32_t>(c.number), softkey_number(c.value.view()));
+          break;
       }
     }
     PendingReply rep;
@@ -541,10 +652,32 @@ int Bridge::poll_commands(CommandHandler& h, int max_commands) noexcept {
     rep.raw_kind = p.raw_kind;
     rep.code = r.code;
     rep.text = r.text;
+    if (r.deferred && p.raw_kind < kCommandKindCount) {
+      if (!d.deferred_waiting[p.raw_kind]) {
+        d.deferred[p.raw_kind] = rep;
+        d.deferred_waiting[p.raw_kind] = true;
+        continue;
+      }
+      rep.code = Result::Busy;  // the handler broke the one-at-a-time rule
+      rep.text = "another command of this kind is still running";
+    }
     if (!d.reply_ring.push(rep)) d.counters.replies_dropped.fetch_add(1);
   }
   if (n > 0) d.wake.signal();
   return n;
+}
+
+bool Bridge::complete(CommandKind kind, const CommandResult& r) noexcept {
+  Impl& d = *impl_;
+  const auto k = static_cast<std::size_t>(kind);
+  if (k >= kCommandKindCount || !d.deferred_waiting[k]) return false;
+  d.deferred_waiting[k] = false;
+  PendingReply rep = d.deferred[k];
+  rep.code = r.code;
+  rep.text = r.text;
+  if (!d.reply_ring.push(rep)) d.counters.replies_dropped.fetch_add(1);
+  d.wake.signal();
+  return true;
 }
 
 void Bridge::publish_config(const CellConfig& c) {
@@ -557,6 +690,26 @@ void Bridge::publish_config(const CellConfig& c) {
   if (!d.config.writer->write(&msg)) {
     d.counters.write_errors.fetch_add(1);
     throw DdsError("cannot write " + topic_name(d.cfg.cell, d.cfg.robot, "config"));
+  }
+}
+
+void Bridge::publish_program(const ProgramSource& p) {
+  Impl& d = *impl_;
+  std::lock_guard<std::mutex> lock(d.config_mutex);
+  m::ProgramText msg;
+  msg.cell(d.cfg.cell);
+  msg.robot(d.cfg.robot);
+  msg.seq(++d.program_seq);
+  msg.selected_module(p.selected_module);
+  msg.modules().resize(p.modules.size());
+  for (std::size_t i = 0; i < p.modules.size(); ++i) {
+    msg.modules()[i].name(p.modules[i].name);
+    msg.modules()[i].file(p.modules[i].file);
+    msg.modules()[i].source(p.modules[i].source);
+  }
+  if (!d.program.writer->write(&msg)) {
+    d.counters.write_errors.fetch_add(1);
+    throw DdsError("cannot write " + topic_name(d.cfg.cell, d.cfg.robot, "program"));
   }
 }
 

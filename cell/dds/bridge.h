@@ -81,9 +81,14 @@ class Bridge {
   // Executes up to max_commands queued commands through the handler and queues their replies.
   // Returns the number of commands taken from the queue.
   int poll_commands(CommandHandler& handler, int max_commands = 8) noexcept;
+  // Replies to the deferred command of this kind (CommandResult::later()); false if none waits.
+  bool complete(CommandKind kind, const CommandResult& result) noexcept;
 
   // --- not real-time: start-up or when tools/bases change -------------------------------------
   void publish_config(const CellConfig& config);  // written at once, TRANSIENT_LOCAL
+  // The selected program's text (krcell/<cell>/<robot>/program): at start-up, on select and on
+  // cancel. Written at once (TRANSIENT_LOCAL); allocates. Throws DdsError.
+  void publish_program(const ProgramSource& program);
 
   BridgeStats stats() const noexcept;
   const BridgeConfig& config() const noexcept;

@@ -52,11 +52,12 @@ struct CellClient::Impl : public fdds::DataReaderListener {
   fdds::TypeSupport io_type{new m::IoStatePubSubType()};
   fdds::TypeSupport datalist_type{new m::DatalistChangePubSubType()};
   fdds::TypeSupport calib_type{new m::BaseCalibrationPubSubType()};
+  fdds::TypeSupport program_type{new m::ProgramTextPubSubType()};
   fdds::TypeSupport request_type{new m::CommandRequestPubSubType()};
   fdds::TypeSupport reply_type{new m::CommandReplyPubSubType()};
   fdds::DataReader *state_reader = nullptr, *config_reader = nullptr, *messages_reader = nullptr,
                    *plugins_reader = nullptr, *io_reader = nullptr, *reply_reader = nullptr,
-                   *datalist_reader = nullptr, *calib_reader = nullptr;
+                   *datalist_reader = nullptr, *calib_reader = nullptr, *program_reader = nullptr;
   fdds::DataWriter* request_writer = nullptr;
 
   mutable std::mutex mutex;
@@ -66,6 +67,7 @@ struct CellClient::Impl : public fdds::DataReaderListener {
   std::optional<m::MessageWindow> messages;
   std::optional<m::PluginsState> plugins;
   std::optional<m::IoState> io;
+  std::optional<m::ProgramText> program;
   std::deque<m::CommandReply> replies;
   std::vector<m::DatalistChange> datalist_changes;
   std::vector<m::BaseCalibration> calibrations;
@@ -106,6 +108,8 @@ struct CellClient::Impl : public fdds::DataReaderListener {
       take_latest(r, plugins, nullptr);
     else if (r == io_reader)
       take_latest(r, io, nullptr);
+    else if (r == program_reader)
+      take_latest(r, program, nullptr);
     else if (r == datalist_reader)
       take_all(r, datalist_changes);
     else if (r == calib_reader)
@@ -131,8 +135,9 @@ struct CellClient::Impl : public fdds::DataReaderListener {
   }
 
   void cleanup() noexcept {
-    for (fdds::DataReader* r : {state_reader, config_reader, messages_reader, plugins_reader,
-                                io_reader, reply_reader, datalist_reader, calib_reader})
+    for (fdds::DataReader* r :
+         {state_reader, config_reader, messages_reader, plugins_reader, io_reader, reply_reader,
+          datalist_reader, calib_reader, program_reader})
       if (r != nullptr) r->set_listener(nullptr);
     if (subscriber != nullptr) {
       subscriber->delete_contained_entities();
@@ -169,6 +174,8 @@ CellClient::CellClient(fdds::DomainParticipant* participant, const std::string& 
         d.reader(d.datalist_type, topic_name(cell, robot, "datalists"), TopicKind::Datalists);
     d.calib_reader =
         d.reader(d.calib_type, topic_name(cell, robot, "calibration"), TopicKind::Calibration);
+    d.program_reader =
+        d.reader(d.program_type, topic_name(cell, robot, "program"), TopicKind::Program);
     if (with_commands) {
       d.reply_reader =
           d.reader(d.reply_type, topic_name(cell, robot, "command/reply"), TopicKind::CommandReply);
@@ -262,6 +269,17 @@ std::optional<m::PluginsState> CellClient::wait_plugins(
   std::optional<m::PluginsState> out;
   impl_->cv.wait_for(lock, timeout, [&] {
     if (impl_->plugins && pred(*impl_->plugins)) out = impl_->plugins;
+    return out.has_value();
+  });
+  return out;
+}
+
+std::optional<m::ProgramText> CellClient::wait_program(
+    const std::function<bool(const m::ProgramText&)>& pred, std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(impl_->mutex);
+  std::optional<m::ProgramText> out;
+  impl_->cv.wait_for(lock, timeout, [&] {
+    if (impl_->program && pred(*impl_->program)) out = impl_->program;
     return out.has_value();
   });
   return out;

@@ -43,6 +43,10 @@ class CellClient {
   std::optional<krcell::msg::PluginsState> wait_plugins(
       const std::function<bool(const krcell::msg::PluginsState&)>& pred,
       std::chrono::milliseconds timeout);
+  // The selected program's text (krcell/<cell>/<robot>/program, TRANSIENT_LOCAL).
+  std::optional<krcell::msg::ProgramText> wait_program(
+      const std::function<bool(const krcell::msg::ProgramText&)>& pred,
+      std::chrono::milliseconds timeout);
   std::optional<krcell::msg::IoState> latest_io();
   std::optional<krcell::msg::IoState> wait_io(
       const std::function<bool(const krcell::msg::IoState&)>& pred,

@@ -21,8 +21,12 @@ enum class CommandKind : std::uint8_t {
   WriteVariable,
   SetSimInput,
   CalibrateBase,
+  HotEdit,      // name = point, value = "BASE|TCP|WORLD|TTS X,Y,Z,A,B,C" (mm, deg)
+  HotEditUndo,  // name = point, "" = all not yet saved
+  HotEditSave,
+  DialogAnswer,  // number = message id, value = soft key "1".."7"
 };
-constexpr std::uint32_t kCommandKindCount = 11;
+constexpr std::uint32_t kCommandKindCount = 15;
 std::string_view to_string(CommandKind k) noexcept;
 
 // Same order and meaning as krcell::msg::ResultCode.
@@ -42,6 +46,15 @@ std::string_view to_string(Result r) noexcept;
 struct CommandResult {
   Result code = Result::Ok;
   Text text;
+  // The handler started the command and answers later with Bridge::complete(kind, result)
+  // (e.g. a base calibration on a worker thread); code and text are ignored. At most one
+  // deferred command per kind at a time.
+  bool deferred = false;
+  static CommandResult later() noexcept {
+    CommandResult r;
+    r.deferred = true;
+    return r;
+  }
 };
 
 // Implemented by the controller. The bridge calls these from Bridge::poll_commands(), i.e. on
@@ -65,7 +78,19 @@ class CommandHandler {
   virtual CommandResult write_variable(std::string_view name, std::string_view value) = 0;
   virtual CommandResult set_sim_input(std::uint32_t index, bool value) = 0;  // 1..4096
   virtual CommandResult calibrate_base(std::int32_t base_number) = 0;        // 1..32
+  // HotEdit (cell/edit/hotedit_online.h) and dialog answers; the defaults answer NotSupported.
+  // `system` is "BASE", "TCP", "WORLD" or "TTS"; the offset is X,Y,Z mm and A,B,C deg (finite).
+  virtual CommandResult hotedit(std::string_view point, std::string_view system,
+                                const Frame& offset);
+  virtual CommandResult hotedit_undo(std::string_view point);  // "" = all not yet saved
+  virtual CommandResult hotedit_save();
+  virtual CommandResult dialog_answer(std::uint32_t message_id, int key);  // key 1..7
 };
+
+// Parses the CMD_HOTEDIT value "BASE|TCP|WORLD|TTS X,Y,Z,A,B,C" (system case-insensitive,
+// returned in upper case; one to six finite numbers separated by commas, blanks allowed,
+// missing trailing values 0 — the syntax of cell/edit/hotedit_online.h). False if malformed.
+bool parse_hotedit_value(std::string_view value, Name& system, Frame& offset) noexcept;
 
 // Whether a command sets the robot in motion (refused while an acknowledgement is pending).
 // Only a start does: stop, reset and cancel must always be possible, and a block selection only

@@ -40,6 +40,11 @@ BridgeConfig bridge_config_from_yaml(const YAML::Node& dds, const std::string& d
   c.cell = default_cell;
   c.robot = default_robot;
   c.participant.name = "krcell-" + default_cell;
+  // A cell's publisher thread asks for SCHED_FIFO 10 by default (below an IPO thread): on a
+  // loaded machine the wake-up of a normally scheduled publisher dominates the latency
+  // (bench/dds: p99 in milliseconds instead of tens of microseconds). Refused by the OS, the
+  // bridge runs with normal scheduling; 0 turns it off.
+  c.publisher_rt_priority = kDefaultPublisherRtPriority;
   if (dds && !dds.IsNull()) {
     if (!dds.IsMap()) fail(file, dds, "expected a mapping");
     static const std::set<std::string> known = {

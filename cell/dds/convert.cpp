@@ -42,9 +42,10 @@ std::string_view to_string(ProgramState v) noexcept {
 
 std::string_view to_string(CommandKind k) noexcept {
   static constexpr std::string_view names[] = {
-      "select_program", "start",         "stop",          "reset",
-      "cancel",         "set_override",  "acknowledge",   "block_selection",
-      "write_variable", "set_sim_input", "calibrate_base"};
+      "select_program", "start",         "stop",           "reset",
+      "cancel",         "set_override",  "acknowledge",    "block_selection",
+      "write_variable", "set_sim_input", "calibrate_base", "hotedit",
+      "hotedit_undo",   "hotedit_save",  "dialog_answer"};
   const auto i = static_cast<std::size_t>(k);
   return i < std::size(names) ? names[i] : "?";
 }
@@ -171,6 +172,9 @@ void to_msg(const MessageList& s, m::MessageWindow& o) {
     str(e.text, r.text());
     r.kind(static_cast<m::MessageKind>(e.kind));
     r.acknowledged(e.acknowledged);
+    r.softkeys().resize(e.softkey_count);
+    for (std::size_t k = 0; k < e.softkey_count && k < e.softkeys.size(); ++k)
+      str(e.softkeys[k], r.softkeys()[k]);
   }
 }
 
@@ -207,7 +211,8 @@ void to_msg(const Calibration& s, m::BaseCalibration& o) {
   frame(s.frame, o.base_in_world());
   o.residual_mm(s.residual_mm);
   o.residual_deg(s.residual_deg);
-  o.stamp(to_time(s.wall_ns));
+  o.rms_px(s.rms_px);
+  o.stamp(to_time(s.wall_ns != 0 ? s.wall_ns : wall_now_ns()));
   str(s.image_path, o.image_path());
 }
 

@@ -20,6 +20,8 @@ const char* profile_name(TopicKind k) noexcept {
       return "datalists";
     case TopicKind::Config:
       return "config";
+    case TopicKind::Program:
+      return "program";
     case TopicKind::CommandRequest:
       return "command_request";
     case TopicKind::CommandReply:
@@ -49,6 +51,7 @@ Choice choice(TopicKind k) {
     case TopicKind::Plugins:
     case TopicKind::Calibration:  // keyed: the last calibration of every base
     case TopicKind::Config:
+    case TopicKind::Program:
       return {true, 1};
     case TopicKind::Datalists:
       return {false, 64};

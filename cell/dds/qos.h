@@ -16,6 +16,7 @@ enum class TopicKind {
   Calibration,
   Datalists,
   Config,
+  Program,
   CommandRequest,
   CommandReply,
   Ros2,

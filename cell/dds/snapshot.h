@@ -150,6 +150,8 @@ struct MessageEntry {
   Text text;
   MessageKind kind = MessageKind::Notify;
   bool acknowledged = false;
+  std::array<Name, 7> softkeys{};  // dialog soft keys 1..7 ("" = not shown)
+  std::uint8_t softkey_count = 0;
 };
 
 // The message window. An unacknowledged Ack message makes moving commands refused.
@@ -197,6 +199,7 @@ struct Calibration {
   Frame frame;                   // in $WORLD
   double residual_mm = 0;
   double residual_deg = 0;
+  double rms_px = 0;  // reprojection residual
   std::int64_t wall_ns = 0;
   Text image_path;
 };
@@ -207,6 +210,18 @@ struct DatalistChange {
   Name module;
   Name variable;
   Text value;  // KRL literal text
+};
+
+// The text of the selected program (krcell/<cell>/<robot>/program). Not real-time: publish at
+// start-up, on select and on cancel.
+struct ModuleSource {
+  std::string name;  // module name; a data list's entry ends in ".DAT"
+  std::string file;  // path on the cell
+  std::string source;
+};
+struct ProgramSource {
+  std::string selected_module;  // "" = no program selected
+  std::vector<ModuleSource> modules;
 };
 
 // Static configuration. Not real-time: publish at start-up and when tools/bases change.

@@ -267,11 +267,17 @@ TEST(Cli, ServeDemoCellRunsTheProgram) {
   const fs::path src = fs::path(KRCELL_SOURCE_DIR) / "configs/cells";
   fs::copy(src / "demo", d.path() / "demo", fs::copy_options::recursive);
   fs::copy(src / "demo.yaml", d.path() / "demo.yaml");
+  const fs::path rec = d.path() / "axes.rec";
   const Result r = run("serve --config " + (d.path() / "demo.yaml").string() +
-                       " --fast --start --no-dds --max-time 30");
+                       " --fast --start --no-dds --max-time 30 --record-limits " + rec.string());
   EXPECT_EQ(r.code, 0) << r.out;
-  EXPECT_NE(r.out.find("program running"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("program ended"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::regex_search(r.out, std::regex("program DEMO running"))) << r.out;
+  EXPECT_TRUE(std::regex_search(r.out, std::regex("program DEMO ended"))) << r.out;
+  // The axis ranges recorded in the controller, in the form `krcell edit limits set` reads.
+  const std::string recording = read_file(rec);
+  EXPECT_NE(recording.find("krcell-axis-recording 1"), std::string::npos) << recording;
+  EXPECT_NE(recording.find("kr6-2"), std::string::npos) << recording;
+  EXPECT_TRUE(std::regex_search(recording, std::regex("samples [1-9][0-9]{2,}"))) << recording;
   const Result bad = run("serve --config " + (d.path() / "missing.yaml").string() + " --no-dds");
   EXPECT_EQ(bad.code, 1) << bad.out;
 }
@@ -286,8 +292,92 @@ TEST(Cli, InitCreatesACellThatServes) {
   const Result s = run("serve --config " + (cell / "cell.yaml").string() +
                        " --fast --start --no-dds --max-time 20");
   EXPECT_EQ(s.code, 0) << s.out;
-  EXPECT_NE(s.out.find("program ended"), std::string::npos) << s.out;
+  EXPECT_TRUE(std::regex_search(s.out, std::regex("program MAIN ended"))) << s.out;
   EXPECT_EQ(run("init " + cell.string()).code, 1);  // not empty
+}
+
+TEST(Cli, InitWritesMachineDataOfTheRobotModel) {
+  TempDir d;
+  const fs::path cell = d.path() / "kr210";
+  const Result r = run("init --robot kr210-r2700-2 " + cell.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const fs::path mada = cell / "R1/MADA/$MACHINE.DAT";
+  ASSERT_TRUE(fs::exists(mada));
+  const std::string text = read_file(mada);
+  EXPECT_NE(text.find("DEFDAT  $MACHINE PUBLIC"), std::string::npos) << text;
+  // kr210-r2700-2.yaml: A1 max_velocity 116.8 deg/s (every value is checked against every
+  // model in tests/unit/vm/machine_data_test.cpp).
+  EXPECT_NE(text.find("$VEL_AXIS_MA[1]=116.8\n"), std::string::npos) << text;
+  EXPECT_NE(read_file(cell / "cell.yaml").find("model: kr210-r2700-2"), std::string::npos);
+  const Result c = run("check '" + mada.string() + "'");
+  EXPECT_EQ(c.code, 0) << c.out;
+  const Result all = run("check " + (cell / "R1").string());
+  EXPECT_EQ(all.code, 0) << all.out;
+  const Result bad = run("init --robot no-such-robot " + (d.path() / "x").string());
+  EXPECT_EQ(bad.code, 1) << bad.out;
+  EXPECT_NE(bad.out.find("no-such-robot"), std::string::npos) << bad.out;
+}
+
+TEST(Cli, RunWithTheCellsPluginsReadsDiginLatches) {
+  // The demo cell: the sim plugin's encoder (500 counts/s on $IN[1000..1011], latched by the
+  // strobe $OUT[1000]) behind the digin plugin's $DIGIN3. Each static read of $DIGIN3 waits for
+  // one latch; reads 0.2 s apart differ by about 100 counts.
+  TempDir d;
+  const fs::path cells = fs::path(KRCELL_SOURCE_DIR) / "configs/cells";
+  const fs::path prog = d.write("ENC.SRC",
+                                "DEF ENC()\n"
+                                "  INT I\n"
+                                "  FOR I = 1 TO 6\n"
+                                "    V[I] = $DIGIN3\n"
+                                "    WAIT SEC 0.2\n"
+                                "  ENDFOR\n"
+                                "END\n");
+  d.write("ENC.DAT", "DEFDAT ENC\n  DECL INT V[6]\nENDDAT\n");
+  const Result r = run("run --fast --no-persist --dump json --config " +
+                       (cells / "demo.yaml").string() + " " + prog.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(
+      r.out, m,
+      std::regex(
+          "\"V\": \\[\\s*(\\d+),\\s*(\\d+),\\s*(\\d+),\\s*(\\d+),\\s*(\\d+),\\s*(\\d+)\\s*\\]")))
+      << r.out;
+  for (int k = 2; k <= 6; ++k) {
+    const int step = (std::stoi(m[k].str()) - std::stoi(m[k - 1].str()) + 4096) % 4096;
+    EXPECT_GE(step, 90) << r.out;
+    EXPECT_LE(step, 115) << r.out;
+  }
+  // Without the cell nothing serves $DIGIN3: the cell as it is, without a value.
+  const Result bare = run("run --fast --no-persist --dump json " + prog.string());
+  EXPECT_EQ(bare.code, 0) << bare.out;
+  EXPECT_TRUE(std::regex_search(bare.out, std::regex("\"V\": \\[\\s*null,\\s*null,"))) << bare.out;
+}
+
+TEST(Cli, RunWithASubmitProgram) {
+  TempDir d;
+  const fs::path prog = d.write("MAIN.SRC",
+                                "DEF MAIN()\n"
+                                "  $OUT[5] = TRUE\n"
+                                "  WAIT FOR $FLAG[3]\n"
+                                "END\n");
+  const fs::path sub = d.write("PLC.SUB",
+                               "DEF PLC()\n"
+                               "  LOOP\n"
+                               "    $FLAG[3] = $OUT[5]\n"
+                               "  ENDLOOP\n"
+                               "END\n");
+  const Result r =
+      run("run --fast --max-time 5 --submit PLC " + prog.string() + " " + sub.string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  // Without the submit program nobody sets the flag: the time limit ends the run.
+  const Result alone = run("run --fast --max-time 2 " + prog.string() + " " + sub.string());
+  EXPECT_EQ(alone.code, 4) << alone.out;
+  // The shipped SPS.SUB template runs when named.
+  const Result sps = run("run --fast --max-time 1 --submit SPS " + prog.string());
+  EXPECT_EQ(sps.code, 4) << sps.out;
+  EXPECT_EQ(sps.out.find("submit:"), std::string::npos) << sps.out;
+  const Result nope = run("run --fast --submit NOPE " + prog.string());
+  EXPECT_EQ(nope.code, 3) << nope.out;
 }
 
 }  // namespace

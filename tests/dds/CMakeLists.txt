@@ -36,3 +36,22 @@ add_executable(dds_rt_test dds_rt_test.cpp)
 target_link_libraries(dds_rt_test PRIVATE krcell_dds GTest::gtest_main ${CMAKE_DL_LIBS}
                                   krcell_warnings)
 gtest_discover_tests(dds_rt_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS dds TIMEOUT 60 ENVIRONMENT ${_dds_test_env})
+
+# The real `krcell serve` as a separate process on the test cell of tests/dds/cells/.
+find_package(yaml-cpp REQUIRED)
+add_executable(dds_serve_test dds_serve_test.cpp)
+target_link_libraries(dds_serve_test PRIVATE krcell_dds yaml-cpp GTest::gtest_main krcell_warnings)
+target_compile_definitions(dds_serve_test PRIVATE
+  KRCELL_BIN="$<TARGET_FILE:krcell>"
+  KRCELL_VISION_BIN="$<$<TARGET_EXISTS:krcell-vision>:$<TARGET_FILE:krcell-vision>>"
+  DDS_PROBE="$<TARGET_FILE:dds_probe>"
+  CELLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/cells"
+  KRL_SYSTEM_DIR="${KRCELL_SOURCE_DIR}/controller/krl-system")
+add_dependencies(dds_serve_test krcell dds_probe)
+if(TARGET krcell-vision)
+  add_dependencies(dds_serve_test krcell-vision)
+endif()
+if(TARGET krcell_plugin_sim)
+  add_dependencies(dds_serve_test krcell_plugin_sim)
+endif()
+gtest_discover_tests(dds_serve_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS dds TIMEOUT 90 ENVIRONMENT ${_dds_test_env})

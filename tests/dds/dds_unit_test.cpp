@@ -87,6 +87,37 @@ TEST(CommandRules, Arguments) {
   EXPECT_EQ(check(cmd(static_cast<CommandKind>(42))), Result::UnknownCommand);
 }
 
+TEST(CommandRules, HotEditAndDialogArguments) {
+  EXPECT_EQ(check(cmd(CommandKind::HotEdit, "XP1", 0, 0, "BASE 1,2,3,0,0,0")), Result::Ok);
+  EXPECT_EQ(check(cmd(CommandKind::HotEdit, "XP1", 0, 0, "tts 0.5, -1")), Result::Ok);
+  EXPECT_EQ(check(cmd(CommandKind::HotEdit, "", 0, 0, "BASE 1")), Result::InvalidArgument);
+  EXPECT_EQ(check(cmd(CommandKind::HotEdit, "XP1", 0, 0, "JOINT 1")), Result::InvalidArgument);
+  EXPECT_EQ(check(cmd(CommandKind::HotEdit, "XP1", 0, 0, "BASE")), Result::InvalidArgument);
+  EXPECT_EQ(check(cmd(CommandKind::HotEdit, "XP1", 0, 0, "BASE 1,,2")), Result::InvalidArgument);
+  EXPECT_EQ(check(cmd(CommandKind::HotEdit, "XP1", 0, 0, "BASE 1,2,3,4,5,6,7")),
+            Result::InvalidArgument);
+  EXPECT_EQ(check(cmd(CommandKind::HotEdit, "XP1", 0, 0, "BASE inf")), Result::InvalidArgument);
+  EXPECT_EQ(check(cmd(CommandKind::HotEditUndo, "")), Result::Ok);
+  EXPECT_EQ(check(cmd(CommandKind::HotEditUndo, "a b")), Result::InvalidArgument);
+  EXPECT_EQ(check(cmd(CommandKind::HotEditSave)), Result::Ok);
+  EXPECT_EQ(check(cmd(CommandKind::DialogAnswer, {}, 4, 0, "7")), Result::Ok);
+  EXPECT_EQ(check(cmd(CommandKind::DialogAnswer, {}, 4, 0, "8")), Result::InvalidArgument);
+  EXPECT_EQ(check(cmd(CommandKind::DialogAnswer, {}, 4, 0, "")), Result::InvalidArgument);
+  EXPECT_EQ(check(cmd(CommandKind::DialogAnswer, {}, 0, 0, "1")), Result::InvalidArgument);
+  Name sys;
+  Frame f;
+  ASSERT_TRUE(parse_hotedit_value(" world 1.5,-2, 3 ,4,5,6", sys, f));
+  EXPECT_EQ(sys.view(), "WORLD");
+  EXPECT_DOUBLE_EQ(f.x, 1.5);
+  EXPECT_DOUBLE_EQ(f.y, -2);
+  EXPECT_DOUBLE_EQ(f.z, 3);
+  EXPECT_DOUBLE_EQ(f.c, 6);
+  ASSERT_TRUE(parse_hotedit_value("TCP 0,0,2", sys, f));
+  EXPECT_DOUBLE_EQ(f.z, 2);
+  EXPECT_DOUBLE_EQ(f.a, 0);
+  EXPECT_EQ(to_string(CommandKind::DialogAnswer), "dialog_answer");
+}
+
 TEST(FixedString, Truncates) {
   FixedString<4> s("abcdef");
   EXPECT_EQ(s.view(), "abcd");

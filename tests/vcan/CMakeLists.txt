@@ -11,11 +11,12 @@ target_link_libraries(canopen_vcan_tests PRIVATE krcell_canopen krcell_warnings 
 add_executable(canopen_vcan_plugin_tests plugin_vcan_test.cpp)
 target_link_libraries(canopen_vcan_plugin_tests PRIVATE krcell_io krcell_warnings
                       GTest::gtest_main)
-add_dependencies(canopen_vcan_plugin_tests krcell_plugin_canopen krcell_plugin_digin)
+add_dependencies(canopen_vcan_plugin_tests krcell_plugin_canopen krcell_plugin_digin krcell)
 
 add_test(NAME canopen_vcan
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-vcan-suite.sh $<TARGET_FILE:canopen_vcan_tests>
-                 $<TARGET_FILE:krcell-canopen-sim> $<TARGET_FILE:canopen_vcan_plugin_tests>)
+                 $<TARGET_FILE:krcell-canopen-sim> $<TARGET_FILE:canopen_vcan_plugin_tests>
+                 $<TARGET_FILE:krcell>)
 set_tests_properties(canopen_vcan PROPERTIES LABELS "vcan;canopen" TIMEOUT 240
                      RUN_SERIAL TRUE)
 

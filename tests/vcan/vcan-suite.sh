@@ -10,6 +10,8 @@ set -u
 test_bin="$1"
 sim_bin="$2"
 plugin_bin="${3:-}"
+krcell_bin="${4:-}"  # with it: a KRL program reads $DIGIN2 through `krcell run --config`
+here="$(cd "$(dirname "$0")" && pwd)"
 ifname="${KRCELL_VCAN_IF:-vcan0}"
 node="${KRCELL_VCAN_NODE:-5}"
 work="$(mktemp -d /tmp/krcell-vcan.XXXXXX)"
@@ -37,6 +39,16 @@ if [[ -n "$plugin_bin" ]]; then
   "$sim_bin" --interface "$ifname" --node 7 --di 8 --do 8 --ai 0 --ao 0 >"$work/sim7.log" 2>&1 &
   sim7_pid=$!
   KRCELL_VCAN_LATCH_LOG="$work/latch.log" "$plugin_bin" --gtest_color=no || rc=1
+  if [[ -n "$krcell_bin" ]]; then
+    # Real time (the device simulator runs in real time); the program ends by itself.
+    if "$krcell_bin" run --no-persist --dump json --max-time 60 \
+        --config "$here/krl/digin_cell.yaml" "$here/krl/DIGINREAD.SRC" >"$work/krl.json" \
+        2>"$work/krl.err"; then
+      python3 "$here/krl/check_digin.py" "$work/krl.json" "$work/latch.log" || rc=1
+    else
+      echo "krl digin: krcell run failed:"; sed 's/^/  krcell: /' "$work/krl.err"; rc=1
+    fi
+  fi
   kill "$sim6_pid" "$sim7_pid" 2>/dev/null
   wait "$sim6_pid" "$sim7_pid" 2>/dev/null
   echo "encoder latches logged: $(wc -l <"$work/latch.log")"
