@@ -15,3 +15,9 @@ if(TARGET krcell_dashboard_dds_feeder AND TARGET krcell_dashboard_bin)
                              KRCELL_DASHBOARD_BIN="$<TARGET_FILE:krcell_dashboard_bin>")
   add_dependencies(krcell_dashboard_bench krcell_dashboard_dds_feeder krcell_dashboard_bin)
 endif()
+if(TARGET krcell AND KRCELL_DASHBOARD_WITH_DDS)
+  # BM_Load_Serve: the real cell (`krcell serve`) and the real `krcell dashboard`.
+  target_compile_definitions(krcell_dashboard_bench PRIVATE KRCELL_BIN="$<TARGET_FILE:krcell>"
+                             KRCELL_TEST_CELL_DIR="${KRCELL_SOURCE_DIR}/tests/dashboard/cell")
+  add_dependencies(krcell_dashboard_bench krcell)
+endif()

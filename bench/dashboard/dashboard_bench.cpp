@@ -5,7 +5,10 @@
 // percent of one core, the messages and bytes each client received per second. Modes:
 //   direct - the test feeder (tests/dashboard/feeder.cpp): model fed in-process, no DDS;
 //   dds    - the real dashboard process (dashboard_main) subscribed over DDS to a simulated cell
-//            that publishes through the real bridge (cell/dds); only the dashboard's CPU counts.
+//            that publishes through the real bridge (cell/dds); only the dashboard's CPU counts;
+//   serve  - the real cell (`krcell serve`, real time, the KRL program of tests/dashboard/cell,
+//            state every 12 ms IPO tick = 83 Hz) and the real `krcell dashboard`; the cell's CPU
+//            is reported beside the dashboard's (cell_cpu_percent).
 // BM_ModelFanOut: in-process cost of one state publish plus one collect per client.
 //
 // Run: krcell_dashboard_bench [--benchmark_filter=...]; environment KRCELL_BENCH_LOAD_S (default
@@ -25,6 +28,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <regex>
@@ -126,14 +130,47 @@ struct Client {
   }
 };
 
-void run_load(benchmark::State& state, bool dds) {
+enum class Mode { Direct, Dds, Serve };
+
+// The test cell copied to a temporary directory with its own DDS domain (the cell's data-list
+// persistence writes there). Returns the config file.
+std::string cell_copy(const std::string& domain, std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  dir = fs::temp_directory_path() / ("krcell-dash-bench-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::copy(KRCELL_TEST_CELL_DIR, dir, fs::copy_options::recursive);
+  const fs::path cfg = dir / "dashtest.yaml";
+  std::ifstream in(cfg);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string from = "domain: 0 ";
+  const auto at = text.find(from);
+  if (at == std::string::npos) throw std::runtime_error(cfg.string() + ": no 'domain: 0'");
+  text.replace(at, from.size(), "domain: " + domain + " ");
+  std::ofstream(cfg) << text;
+  return cfg.string();
+}
+
+void run_load(benchmark::State& state, Mode mode) {
   const double seconds = env_or("KRCELL_BENCH_LOAD_S", 10);
   const int clients = static_cast<int>(env_or("KRCELL_BENCH_CLIENTS", 20));
   const std::string max_rate = std::to_string(state.range(0));  // updates/s per page
   for (auto _ : state) {
     std::unique_ptr<Child> cell, dash;
     std::string port;
-    if (dds) {
+    std::filesystem::path cell_dir;
+    if (mode == Mode::Serve) {
+#ifdef KRCELL_BIN
+      const std::string domain = std::to_string(200 + getpid() % 30);
+      const std::string cfg = cell_copy(domain, cell_dir);
+      cell = std::make_unique<Child>(std::vector<std::string>{KRCELL_BIN, "serve", "--config", cfg,
+                                                              "--start", "--mode", "EX"});
+      cell->wait_for(std::regex("(on DDS as)"));
+      dash = std::make_unique<Child>(std::vector<std::string>{
+          KRCELL_BIN, "dashboard", "--port", "0", "--address", "127.0.0.1", "--domain", domain,
+          "--localhost-only", "--web-root", KRCELL_WEB_ROOT, "--max-rate", max_rate});
+      port = dash->wait_for(std::regex(R"(http://127\.0\.0\.1:(\d+)/)"));
+#endif
+    } else if (mode == Mode::Dds) {
       const std::string domain = std::to_string(150 + getpid() % 50);
       cell = std::make_unique<Child>(std::vector<std::string>{
           KRCELL_DDS_FEEDER, "--domain", domain, "--localhost-only", "--rate", "83.3"});
@@ -170,6 +207,7 @@ void run_load(benchmark::State& state, bool dds) {
       b0 += c->bytes;
     }
     const double cpu0 = dash->cpu_s();
+    const double cell_cpu0 = mode == Mode::Serve ? cell->cpu_s() : 0;
     const auto w0 = std::chrono::steady_clock::now();
     t.expires_after(std::chrono::milliseconds(static_cast<long>(seconds * 1e3)));
     t.async_wait([&](beast::error_code) { ioc.stop(); });
@@ -177,6 +215,7 @@ void run_load(benchmark::State& state, bool dds) {
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
     const double cpu = dash->cpu_s() - cpu0;
+    const double cell_cpu = mode == Mode::Serve ? cell->cpu_s() - cell_cpu0 : 0;
     std::uint64_t m1 = 0, b1 = 0;
     for (auto& c : cs) {
       m1 += c->messages;
@@ -185,17 +224,21 @@ void run_load(benchmark::State& state, bool dds) {
     state.SetIterationTime(wall);
     state.counters["clients"] = clients;
     state.counters["cpu_percent"] = 100.0 * cpu / wall;
+    if (mode == Mode::Serve) state.counters["cell_cpu_percent"] = 100.0 * cell_cpu / wall;
     state.counters["msgs_per_client_s"] = static_cast<double>(m1 - m0) / wall / clients;
     state.counters["kB_per_client_s"] = static_cast<double>(b1 - b0) / wall / clients / 1e3;
     for (auto& c : cs) {
       beast::error_code ec;
       c->ws.next_layer().close(ec);
     }
+    dash.reset();
+    cell.reset();
+    if (!cell_dir.empty()) std::filesystem::remove_all(cell_dir);
   }
 }
 
 void BM_Load_Direct(benchmark::State& state) {
-  run_load(state, false);
+  run_load(state, Mode::Direct);
 }
 // Argument: the dashboard's per-page rate limit (30 = default; 100 = every 83 Hz sample).
 BENCHMARK(BM_Load_Direct)
@@ -207,9 +250,21 @@ BENCHMARK(BM_Load_Direct)
 
 #ifdef KRCELL_DDS_FEEDER
 void BM_Load_Dds(benchmark::State& state) {
-  run_load(state, true);
+  run_load(state, Mode::Dds);
 }
 BENCHMARK(BM_Load_Dds)->Arg(30)->Arg(100)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+#endif
+
+#ifdef KRCELL_BIN
+void BM_Load_Serve(benchmark::State& state) {
+  run_load(state, Mode::Serve);
+}
+BENCHMARK(BM_Load_Serve)
+    ->Arg(30)
+    ->Arg(100)
+    ->Iterations(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kSecond);
 #endif
 
 // One state document of realistic size published, then collected by each of N clients.

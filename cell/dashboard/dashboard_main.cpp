@@ -31,10 +31,14 @@ int dashboard_main(int argc, char** argv) {
   app.add_option("--domain", dds.domain, "DDS domain id (default 0)")->check(CLI::Range(0, 232));
   app.add_option("--cell", dds.cell_filter, "show only this cell (default: every cell)");
   app.add_option("--programs", dds.programs_dir,
-                 "folder with the cells' KRL sources (<module>.src), shown in the program panel");
+                 "folder with KRL sources (<module>.src) for cells that do not publish their\n"
+                 "program text (the program topic); the published text wins");
   app.add_option("--profile", dds.profile_xml, "Fast DDS XML profile file (QoS, discovery server)");
   app.add_option("--reply-timeout", dds.reply_timeout_s, "seconds to wait for a command reply")
       ->check(CLI::PositiveNumber);
+  app.add_option("--stale-after", dds.stale_after_s,
+                 "seconds without state samples after which a cell is shown offline (default 2)")
+      ->check(CLI::Range(0.1, 3600.0));
   app.add_option("--discovery-server", dds.discovery_server,
                  "Fast DDS discovery server(s) host:port[;host:port] (default: simple discovery)");
   app.add_option("--security", dds.security_dir,

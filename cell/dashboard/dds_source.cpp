@@ -213,7 +213,10 @@ std::string messages_json(const msg::MessageWindow& mw) {
     w.begin_object().field("id", m.id()).field("number", m.number()).field("source", m.source());
     w.field("stamp", seconds(m.stamp())).field("text", m.text());
     w.field("kind", message_kind_name(m.kind())).field("acknowledged", m.acknowledged());
-    w.end_object();
+    // Dialog soft keys, key 1 first; "" = that key is not shown (its number stays its place).
+    w.key("softkeys").begin_array();
+    for (const std::string& k : m.softkeys()) w.value(k);
+    w.end_array().end_object();
   }
   w.end_array().end_object();
   return w.str();
@@ -285,6 +288,20 @@ std::string config_json(const msg::CellConfig& c) {
   return w.str();
 }
 
+// The program text the cell publishes (contract D): the page's program document.
+std::string program_json(const msg::ProgramText& p) {
+  JsonWriter w;
+  w.begin_object().field("seq", static_cast<unsigned long>(p.seq()));
+  w.field("origin", "dds").field("selected_module", p.selected_module());
+  w.key("modules").begin_array();
+  for (const msg::ModuleText& m : p.modules()) {
+    w.begin_object().field("name", m.name()).field("file", m.file());
+    w.field("text", m.source()).end_object();
+  }
+  w.end_array().end_object();
+  return w.str();
+}
+
 // "krcell/<cell>/<robot>/<leaf>" with leaf one of the dashboard topics or "command/reply".
 bool parse_topic(const std::string& t, std::string& cell, std::string& robot) {
   static const std::string prefix = "krcell/";
@@ -338,12 +355,21 @@ struct DdsSource::Impl : public fdds::DomainParticipantListener {
     Reader<msg::BaseCalibration> calibration;
     Reader<msg::DatalistChange> datalists;
     Reader<msg::CellConfig> config;
+    Reader<msg::ProgramText> program;
     Reader<msg::CommandReply> reply;
     fdds::DataWriter* request = nullptr;
     std::mutex mutex;  // guards the accumulated documents below (listener threads)
     std::map<int, std::string> calibrations;  // per base number, JSON object
     std::deque<std::string> datalist_changes;
     std::string program_key;
+    std::atomic<bool> program_from_cell{false};  // the cell publishes its program text
+    // Presence: writers of the state topic matched, and state samples keep coming (a killed
+    // cell stays matched until its participant lease expires; its silence shows it at once).
+    std::atomic<int> state_writers{0};
+    std::atomic<bool> state_matched_once{false};  // before that, presence follows the samples
+    std::atomic<std::int64_t> last_state_ns{0};   // steady clock; 0 = no sample since matching
+    bool shown_online = false;                    // worker thread only
+    bool shown_known = false;                     // worker thread only
   };
 
   struct Pending {
@@ -365,6 +391,7 @@ struct DdsSource::Impl : public fdds::DomainParticipantListener {
   fdds::TypeSupport t_calibration{new msg::BaseCalibrationPubSubType()};
   fdds::TypeSupport t_datalists{new msg::DatalistChangePubSubType()};
   fdds::TypeSupport t_config{new msg::CellConfigPubSubType()};
+  fdds::TypeSupport t_program{new msg::ProgramTextPubSubType()};
   fdds::TypeSupport t_request{new msg::CommandRequestPubSubType()};
   fdds::TypeSupport t_reply{new msg::CommandReplyPubSubType()};
 
@@ -421,8 +448,9 @@ struct DdsSource::Impl : public fdds::DomainParticipantListener {
     }
   }
 
+  // --programs fallback for cells that do not publish their program text.
   void publish_program(Robot& r, const msg::CellState& s) {
-    if (sources.empty()) return;
+    if (sources.empty() || r.program_from_cell.load(std::memory_order_relaxed)) return;
     std::vector<std::string> modules{s.main_run().module_name()};
     for (const msg::StackFrame& f : s.call_stack()) modules.push_back(f.module_name());
     std::sort(modules.begin(), modules.end());
@@ -475,10 +503,17 @@ struct DdsSource::Impl : public fdds::DomainParticipantListener {
     r.cell = cell;
     r.name = name;
     r.state.on_sample = [this, &r](const msg::CellState& s) {
+      r.last_state_ns.store(steady_ns(), std::memory_order_relaxed);
       model.publish(r.cell, r.name, "state", state_json(s));
       publish_program(r, s);
     };
-    r.state.on_matched = [this, &r](int count) { model.set_online(r.cell, r.name, count > 0); };
+    r.state.on_matched = [this, &r](int count) {
+      const int before = r.state_writers.exchange(count);
+      if (count > 0) r.state_matched_once.store(true);
+      // A new writer (a cell back, or a second one): its first sample is awaited afresh.
+      if (count > before) r.last_state_ns.store(0, std::memory_order_relaxed);
+      cv.notify_all();  // the worker updates the presence
+    };
     r.io.on_sample = [this, &r](const msg::IoState& s) {
       model.publish(r.cell, r.name, "io", io_json(s));
     };
@@ -530,6 +565,10 @@ struct DdsSource::Impl : public fdds::DomainParticipantListener {
     r.config.on_sample = [this, &r](const msg::CellConfig& s) {
       model.publish(r.cell, r.name, "config", config_json(s));
     };
+    r.program.on_sample = [this, &r](const msg::ProgramText& s) {
+      r.program_from_cell.store(true, std::memory_order_relaxed);
+      model.publish(r.cell, r.name, "program", program_json(s));
+    };
     r.reply.on_sample = [this](const msg::CommandReply& s) { on_reply(s); };
 
     using krcell::dds::TopicKind;
@@ -540,6 +579,7 @@ struct DdsSource::Impl : public fdds::DomainParticipantListener {
     ok = add_reader(r, t_calibration, "calibration", TopicKind::Calibration, r.calibration) && ok;
     ok = add_reader(r, t_datalists, "datalists", TopicKind::Datalists, r.datalists) && ok;
     ok = add_reader(r, t_config, "config", TopicKind::Config, r.config) && ok;
+    ok = add_reader(r, t_program, "program", TopicKind::Program, r.program) && ok;
     ok = add_reader(r, t_reply, "command/reply", TopicKind::CommandReply, r.reply) && ok;
     if (!ok) std::cerr << "krcell dashboard: " << cell << "/" << name << " partly subscribed\n";
     const std::string req_name = krcell::dds::topic_name(cell, name, "command/request");
@@ -593,10 +633,40 @@ struct DdsSource::Impl : public fdds::DomainParticipantListener {
     for (auto& d : expired) d({CommandReply::kTimeout, "no reply from the cell in time"});
   }
 
+  static std::int64_t steady_ns() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
+
+  // Worker thread: a robot is online while a writer of its state topic is matched and, once a
+  // sample came, samples keep coming at least every stale_after_s. Only changes are published.
+  void update_presence() {
+    std::vector<Robot*> all;
+    {
+      std::lock_guard lock(mutex);
+      for (auto& [key, r] : robots) all.push_back(r.get());
+    }
+    const std::int64_t now = steady_ns();
+    const auto stale_ns = static_cast<std::int64_t>(opt.stale_after_s * 1e9);
+    for (Robot* r : all) {
+      if (!r->state_matched_once.load()) continue;
+      const std::int64_t last = r->last_state_ns.load(std::memory_order_relaxed);
+      const bool silent = last != 0 && now - last > stale_ns;
+      const bool online = r->state_writers.load() > 0 && !silent;
+      if (r->shown_known && online == r->shown_online) continue;
+      // A sample published the robot online by itself (DashboardModel::publish); set_online
+      // below repeats that harmlessly.
+      r->shown_known = true;
+      r->shown_online = online;
+      model.set_online(r->cell, r->name, online);
+    }
+  }
+
   void run_worker() {
     std::unique_lock lock(mutex);
     while (!quit) {
-      cv.wait_for(lock, std::chrono::milliseconds(100),
+      cv.wait_for(lock, std::chrono::milliseconds(50),
                   [this] { return quit || !to_create.empty(); });
       while (!quit && !to_create.empty()) {
         const auto key = to_create.front();
@@ -607,6 +677,7 @@ struct DdsSource::Impl : public fdds::DomainParticipantListener {
       }
       lock.unlock();
       expire_pending();
+      update_presence();
       lock.lock();
     }
   }
@@ -632,8 +703,9 @@ void DdsSource::start() {
   po.qos_profile_file = d.opt.profile_xml;
   d.index_sources();
   d.participant = krcell::dds::create_participant(po, &d);  // throws DdsError
-  for (fdds::TypeSupport* t : {&d.t_state, &d.t_io, &d.t_messages, &d.t_plugins, &d.t_calibration,
-                               &d.t_datalists, &d.t_config, &d.t_request, &d.t_reply}) {
+  for (fdds::TypeSupport* t :
+       {&d.t_state, &d.t_io, &d.t_messages, &d.t_plugins, &d.t_calibration, &d.t_datalists,
+        &d.t_config, &d.t_program, &d.t_request, &d.t_reply}) {
     if (t->register_type(d.participant) != ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error("dashboard: cannot register DDS type " + t->get_type_name());
     }
@@ -712,6 +784,10 @@ void DdsSource::submit(const Command& command, std::function<void(CommandReply)>
   } else if (command.name == "ack") {
     req.kind(msg::CMD_ACKNOWLEDGE);
     req.number(static_cast<int64_t>(args->find("message")->as_number()));
+  } else if (command.name == "answer") {
+    req.kind(msg::CMD_DIALOG_ANSWER);
+    req.number(static_cast<int64_t>(args->find("message")->as_number()));
+    req.value(std::to_string(static_cast<int>(args->find("key")->as_number())));
   } else {
     return done({CommandReply::kRefusedUnknown, "unknown command '" + command.name + "'"});
   }

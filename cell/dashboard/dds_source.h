@@ -21,6 +21,9 @@ struct DdsSourceOptions {
   std::string security_identity = "operator";  ///< operator or monitor
   bool localhost_only = false;                 ///< UDP on 127.0.0.1 only (tests, one host)
   double reply_timeout_s = 5;                  ///< command replies later than this time out
+  /// A robot whose state samples stop for this long is shown offline, even while its writer is
+  /// still matched (a killed cell stays matched until its DDS participant lease expires).
+  double stale_after_s = 2;
 };
 
 class DdsSource : public CommandSink {

@@ -24,7 +24,7 @@ namespace krcell::dashboard {
 /// Topics a cell publishes for each robot (the last part of `krcell/<cell>/<robot>/<topic>`).
 /// The JSON layout of each `data` document is described in docs/dashboard.md.
 inline constexpr std::string_view kTopics[] = {"state",       "io",        "messages", "plugins",
-                                               "calibration", "datalists", "config"};
+                                               "calibration", "datalists", "config",   "program"};
 
 /// True if `topic` is one of kTopics.
 bool is_known_topic(std::string_view topic);
@@ -38,7 +38,8 @@ struct Command {
 };
 
 /// Page commands the dashboard accepts and forwards; anything else is refused by the server.
-inline constexpr std::string_view kCommandNames[] = {"start", "stop", "reset", "override", "ack"};
+inline constexpr std::string_view kCommandNames[] = {"start",    "stop", "reset",
+                                                     "override", "ack",  "answer"};
 
 /// True if `name` is one of kCommandNames.
 bool is_known_command(std::string_view name);

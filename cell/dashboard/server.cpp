@@ -120,6 +120,19 @@ bool validate_args(const std::string& name, const JsonValue* args, std::string& 
     canonical = R"({"message":)" + m->dump() + "}";
     return true;
   }
+  if (name == "answer") {  // a dialog's soft key (Set_KrlDlg): {"message": id, "key": 1..7}
+    const JsonValue* m = args ? args->find("message") : nullptr;
+    const JsonValue* k = args ? args->find("key") : nullptr;
+    if (m == nullptr || !m->is_number() || m->as_number() < 1 ||
+        m->as_number() != std::floor(m->as_number()) || m->as_number() > 4294967295.0 ||
+        k == nullptr || !k->is_number() || k->as_number() < 1 || k->as_number() > 7 ||
+        k->as_number() != std::floor(k->as_number()) || args->members().size() != 2) {
+      error = "answer needs {\"message\": <message id, integer >= 1>, \"key\": 1..7}";
+      return false;
+    }
+    canonical = R"({"message":)" + m->dump() + R"(,"key":)" + k->dump() + "}";
+    return true;
+  }
   error = "unknown command '" + name + "'";
   return false;
 }

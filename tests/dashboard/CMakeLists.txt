@@ -14,6 +14,9 @@ target_link_libraries(krcell_dashboard_bin PRIVATE krcell_dashboard krcell_warni
 if(KRCELL_DASHBOARD_WITH_DDS)
   add_executable(krcell_dashboard_dds_feeder dds_feeder.cpp)
   target_link_libraries(krcell_dashboard_dds_feeder PRIVATE krcell_dds krcell_warnings)
+  # Reads a cell's message window over DDS for the test against the real cell (e2e_serve.mjs).
+  add_executable(krcell_dashboard_probe probe.cpp)
+  target_link_libraries(krcell_dashboard_probe PRIVATE krcell_dds krcell_warnings)
 endif()
 
 add_executable(dashboard_tests model_test.cpp server_test.cpp)
@@ -64,13 +67,28 @@ if(NODE_PROGRAM AND TARGET krcell_dashboard_web AND EXISTS ${KRCELL_CHROMIUM})
              COMMAND ${NODE_PROGRAM} ${CMAKE_CURRENT_SOURCE_DIR}/e2e.mjs
                      --dashboard $<TARGET_FILE:krcell_dashboard_bin>
                      --dds-feeder $<TARGET_FILE:krcell_dashboard_dds_feeder>
-                     --programs ${CMAKE_CURRENT_SOURCE_DIR}/programs
+                     --program-file ${CMAKE_CURRENT_SOURCE_DIR}/programs/DEMO.src
                      --web-root ${KRCELL_DASHBOARD_WEB_ROOT}
                      --node-modules ${KRCELL_DASHBOARD_NODE_MODULES}
                      --chromium ${KRCELL_CHROMIUM}
                      --artifacts ${CMAKE_CURRENT_BINARY_DIR}/artifacts-dds)
     set_tests_properties(dashboard/e2e-browser-dds PROPERTIES TIMEOUT 180 ENVIRONMENT
                          "ASAN_OPTIONS=new_delete_type_mismatch=0")
+    # The real cell (`krcell serve`, real time, KRL program tests/dashboard/cell) and the real
+    # `krcell dashboard` process over DDS, with a probe subscriber checking the cell's side.
+    if(TARGET krcell)
+      add_test(NAME dashboard/e2e-browser-serve
+               COMMAND ${NODE_PROGRAM} ${CMAKE_CURRENT_SOURCE_DIR}/e2e_serve.mjs
+                       --krcell $<TARGET_FILE:krcell>
+                       --probe $<TARGET_FILE:krcell_dashboard_probe>
+                       --cell-dir ${CMAKE_CURRENT_SOURCE_DIR}/cell
+                       --web-root ${KRCELL_DASHBOARD_WEB_ROOT}
+                       --node-modules ${KRCELL_DASHBOARD_NODE_MODULES}
+                       --chromium ${KRCELL_CHROMIUM}
+                       --artifacts ${CMAKE_CURRENT_BINARY_DIR}/artifacts-serve)
+      set_tests_properties(dashboard/e2e-browser-serve PROPERTIES TIMEOUT 240 ENVIRONMENT
+                           "ASAN_OPTIONS=new_delete_type_mismatch=0")
+    endif()
   endif()
 else()
   message(WARNING "dashboard: browser tests disabled (need node, npm and ${KRCELL_CHROMIUM}; apt-get install chromium)")

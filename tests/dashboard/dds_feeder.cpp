@@ -1,16 +1,20 @@
 // A simulated cell on DDS for the dashboard's browser test: publishes through the real cell
 // bridge (krcell::dds::Bridge, cell/dds) as cell "demo", robot "R1", and answers commands.
 //
-//   krcell_dashboard_dds_feeder [--domain N] [--localhost-only] [--rate HZ]
+//   krcell_dashboard_dds_feeder [--domain N] [--localhost-only] [--rate HZ] [--program-file F]
 //
 // Prints "publishing" once the bridge is up, then reads the same stdin commands as the direct
 // feeder (feeder.cpp): line N, out N 0|1, msg ID TEXT, mode T1|T2|AUT|EX, offline, online,
-// quit. "offline" deletes the bridge (all DDS entities: the cell is gone), "online" creates it
-// again. Prints "command <name>" for every command that reaches the handler and "acked <id>"
-// when an acknowledgement cleared a message.
+// quit; and `dlg ID TEXT|KEY1|KEY2...` (a dialog with soft keys, "" leaves a key out).
+// "offline" deletes the bridge (all DDS entities: the cell is gone), "online" creates it
+// again. Prints "command <name>" for every command that reaches the handler, "acked <id>"
+// when an acknowledgement cleared a message and "answered <id> <key>" for a dialog answer.
+// With --program-file the file is published as the text of module DEMO on the program topic
+// (contract D), as `krcell serve` does.
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -46,6 +50,7 @@ struct Inputs {
   bool outputs[65] = {};
   kd::Mode mode = kd::Mode::EX;
   std::vector<std::pair<unsigned, std::string>> new_messages;
+  std::vector<std::pair<unsigned, std::vector<std::string>>> new_dialogs;  // text, keys
   std::optional<bool> online;  // requested presence change
   bool quit = false;
 };
@@ -79,6 +84,21 @@ class Handler : public kd::CommandHandler {
       }
     }
     return result(kd::Result::InvalidArgument, "no such message");
+  }
+  kd::CommandResult dialog_answer(std::uint32_t id, int key) override {
+    std::cout << "command answer " << id << " " << key << std::endl;
+    for (std::size_t i = 0; i < messages_.count; ++i) {
+      if (messages_.entries[i].id == id && messages_.entries[i].kind == kd::MessageKind::Dialog) {
+        for (std::size_t k = i + 1; k < messages_.count; ++k) {
+          messages_.entries[k - 1] = messages_.entries[k];
+        }
+        --messages_.count;
+        messages_changed = true;
+        std::cout << "answered " << id << " " << key << std::endl;
+        return result(kd::Result::Ok, "answered");
+      }
+    }
+    return result(kd::Result::InvalidArgument, "no such dialog");
   }
   kd::CommandResult block_selection(std::string_view, std::int32_t) override {
     return result(kd::Result::NotSupported, "feeder");
@@ -149,6 +169,7 @@ int main(int argc, char** argv) {
   cfg.robot = "R1";
   cfg.participant.name = "krcell-dds-feeder";
   double rate = 83.3;
+  std::optional<kd::ProgramSource> program;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--domain" && i + 1 < argc) {
@@ -157,6 +178,16 @@ int main(int argc, char** argv) {
       cfg.participant.localhost_only = true;
     } else if (a == "--rate" && i + 1 < argc) {
       rate = std::stod(argv[++i]);
+    } else if (a == "--program-file" && i + 1 < argc) {
+      const std::string file = argv[++i];
+      std::ifstream in(file, std::ios::binary);
+      if (!in) {
+        std::cerr << "dds feeder: cannot read --program-file " << file << "\n";
+        return 2;
+      }
+      std::ostringstream text;
+      text << in.rdbuf();
+      program = kd::ProgramSource{"DEMO", {{"DEMO", file, text.str()}}};
     } else {
       std::cerr << "dds feeder: unknown option " << a << "\n";
       return 2;
@@ -174,6 +205,7 @@ int main(int argc, char** argv) {
       bridge->publish_config(demo_config());
       bridge->publish_plugins(demo_plugins());
       bridge->publish_messages(messages);
+      if (program) bridge->publish_program(*program);
       kd::Calibration cal;
       cal.base_number = 1;
       cal.frame = {801.2, -299.4, 400.3, 0.4, -0.1, 0.05};
@@ -221,6 +253,23 @@ int main(int argc, char** argv) {
           handler.messages_changed = true;
         }
         inputs.new_messages.clear();
+        for (auto& [id, parts] : inputs.new_dialogs) {
+          if (messages.count < kd::MessageList::kMax && !parts.empty()) {
+            kd::MessageEntry& m = messages.entries[messages.count++];
+            m = kd::MessageEntry{};
+            m.id = id;
+            m.number = 0;
+            m.source = std::string_view("feeder");
+            m.text = std::string_view(parts[0]);
+            m.kind = kd::MessageKind::Dialog;
+            for (std::size_t k = 1; k < parts.size() && k <= m.softkeys.size(); ++k) {
+              m.softkeys[k - 1] = std::string_view(parts[k]);
+              m.softkey_count = static_cast<std::uint8_t>(k);
+            }
+          }
+          handler.messages_changed = true;
+        }
+        inputs.new_dialogs.clear();
         s.mode = inputs.mode;
         s.main_run = pos("DEMO", inputs.line);
         s.advance_run = pos("DEMO", inputs.line + 2);
@@ -285,6 +334,15 @@ int main(int argc, char** argv) {
       std::string text;
       std::getline(in >> std::ws, text);
       inputs.new_messages.emplace_back(id, text);
+    } else if (cmd == "dlg") {
+      unsigned id = 0;
+      in >> id;
+      std::string rest;
+      std::getline(in >> std::ws, rest);
+      std::vector<std::string> parts;
+      std::istringstream split(rest);
+      for (std::string part; std::getline(split, part, '|');) parts.push_back(part);
+      inputs.new_dialogs.emplace_back(id, parts);
     } else if (cmd == "mode") {
       std::string m;
       in >> m;

@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <future>
 #include <string>
@@ -86,6 +88,12 @@ TEST(DdsSource, FollowsACellAndRoundTripsACommand) {
   DdsSourceOptions o;
   o.domain = domain;
   o.localhost_only = true;
+  // --programs fallback: this cell publishes no program text.
+  const std::filesystem::path programs =
+      std::filesystem::temp_directory_path() / ("dash-programs-" + std::to_string(getpid()));
+  std::filesystem::create_directories(programs / "sub");
+  std::ofstream(programs / "sub" / "Demo.src") << "DEF DEMO( )\nEND\n";
+  o.programs_dir = programs.string();
   DdsSource source(model, o);
   source.start();
   model.set_command_sink(&source);
@@ -127,7 +135,7 @@ TEST(DdsSource, FollowsACellAndRoundTripsACommand) {
   };
 
   ASSERT_TRUE(tick_until(tick, [&] {
-    return doc(model, "state") && doc(model, "io") && doc(model, "config");
+    return doc(model, "state") && doc(model, "io") && doc(model, "config") && doc(model, "program");
   })) << "the dashboard did not receive the cell's topics";
   const JsonValue st = *doc(model, "state");
   EXPECT_EQ(st.find("mode")->as_string(), "EX");
@@ -142,6 +150,12 @@ TEST(DdsSource, FollowsACellAndRoundTripsACommand) {
   EXPECT_EQ(doc(model, "config")->find("opw")->find("c4")->as_number(), 95);
   EXPECT_EQ(doc(model, "messages")->find("messages")->items()[0].find("kind")->as_string(), "ack");
   EXPECT_EQ(online(model), true);
+  ASSERT_TRUE(doc(model, "program"));
+  const JsonValue prog = *doc(model, "program");
+  EXPECT_EQ(prog.find("origin"), nullptr);  // from the dashboard's --programs folder
+  ASSERT_EQ(prog.find("modules")->items().size(), 1u);
+  EXPECT_EQ(prog.find("modules")->items()[0].find("text")->as_string(), "DEF DEMO( )\nEND\n");
+  std::filesystem::remove_all(programs);
 
   std::promise<CommandReply> reply;
   source.submit(Command{"t1", "R7", "ack", R"({"message":42})"},
@@ -165,6 +179,111 @@ TEST(DdsSource, FollowsACellAndRoundTripsACommand) {
   ASSERT_TRUE(tick_until([] {}, [&] { return online(model) == false; })) << "still online";
   bridge = std::make_unique<kd::Bridge>(cfg);
   ASSERT_TRUE(tick_until(tick, [&] { return online(model) == true; })) << "not back online";
+  source.stop();
+}
+
+class DialogHandler : public AckHandler {
+ public:
+  std::uint32_t answered_id = 0;
+  int answered_key = 0;
+  kd::CommandResult dialog_answer(std::uint32_t id, int key) override {
+    answered_id = id;
+    answered_key = key;
+    kd::CommandResult r;
+    r.text = std::string_view("answered");
+    return r;
+  }
+};
+
+// Contract D (program text on DDS), contract E (dialog soft keys, CMD_DIALOG_ANSWER) and a cell
+// that falls silent while its writers stay matched (what a killed process looks like until its
+// participant lease expires).
+TEST(DdsSource, ProgramTextDialogAnswerAndSilentCell) {
+  const int domain = 20 + getpid() % 40;
+  DashboardModel model;
+  model.set_operator(true, "test");
+  DdsSourceOptions o;
+  o.domain = domain;
+  o.localhost_only = true;
+  o.stale_after_s = 0.5;
+  DdsSource source(model, o);
+  source.start();
+  model.set_command_sink(&source);
+
+  kd::BridgeConfig cfg;
+  cfg.cell = "t2";
+  cfg.robot = "R1";
+  cfg.participant.domain_id = domain;
+  cfg.participant.localhost_only = true;
+  cfg.ros2_mirrors = false;
+  auto bridge = std::make_unique<kd::Bridge>(cfg);
+  kd::ProgramSource program;
+  program.selected_module = "MAIN";
+  program.modules.push_back(
+      {"MAIN", "/cell/R1/Program/MAIN.SRC", "DEF MAIN( )\n  WAIT SEC 1\nEND\n"});
+  program.modules.push_back({"MAIN.DAT", "/cell/R1/Program/MAIN.DAT", "DEFDAT MAIN\nENDDAT\n"});
+  bridge->publish_program(program);
+  kd::MessageList messages;
+  messages.count = 1;
+  kd::MessageEntry& dlg = messages.entries[0];
+  dlg.id = 9;
+  dlg.kind = kd::MessageKind::Dialog;
+  dlg.text = std::string_view("Which part?");
+  dlg.softkeys[0] = std::string_view("Left");
+  dlg.softkeys[2] = std::string_view("Right");  // key 2 not shown
+  dlg.softkey_count = 3;
+  bridge->publish_messages(messages);
+
+  kd::CellSnapshot s;
+  s.mode = kd::Mode::EX;
+  kd::IoSnapshot io;
+  DialogHandler handler;
+  const auto tick = [&] {
+    ++s.seq;
+    bridge->publish(s, io);
+    bridge->poll_commands(handler);
+  };
+  ASSERT_TRUE(tick_until(tick, [&] { return doc(model, "program") && doc(model, "messages"); }))
+      << "no program text or messages from the cell";
+  const JsonValue prog = *doc(model, "program");
+  EXPECT_EQ(prog.find("origin")->as_string(), "dds");
+  EXPECT_EQ(prog.find("selected_module")->as_string(), "MAIN");
+  ASSERT_EQ(prog.find("modules")->items().size(), 2u);
+  EXPECT_EQ(prog.find("modules")->items()[0].find("name")->as_string(), "MAIN");
+  EXPECT_EQ(prog.find("modules")->items()[0].find("text")->as_string(),
+            "DEF MAIN( )\n  WAIT SEC 1\nEND\n");
+  EXPECT_EQ(prog.find("modules")->items()[1].find("name")->as_string(), "MAIN.DAT");
+  const JsonValue m = doc(model, "messages")->find("messages")->items()[0];
+  EXPECT_EQ(m.find("kind")->as_string(), "dialog");
+  const auto& keys = m.find("softkeys")->items();
+  ASSERT_EQ(keys.size(), 3u);
+  EXPECT_EQ(keys[0].as_string(), "Left");
+  EXPECT_EQ(keys[1].as_string(), "");
+  EXPECT_EQ(keys[2].as_string(), "Right");
+
+  std::promise<CommandReply> reply;
+  source.submit(Command{"t2", "R1", "answer", R"({"message":9,"key":3})"},
+                [&](CommandReply r) { reply.set_value(std::move(r)); });
+  auto got = reply.get_future();
+  ASSERT_TRUE(tick_until(tick, [&] {
+    return got.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+  })) << "no reply to the dialog answer";
+  const CommandReply r = got.get();
+  EXPECT_EQ(r.code, 0) << r.text;
+  EXPECT_EQ(handler.answered_id, 9u);
+  EXPECT_EQ(handler.answered_key, 3);
+
+  // The cell stops publishing but its entities stay: offline after stale_after_s, and online
+  // again with the next state sample.
+  ASSERT_EQ(online(model), true);
+  const auto silent_from = std::chrono::steady_clock::now();
+  ASSERT_TRUE(tick_until([] {}, [&] { return online(model) == false; }, std::chrono::seconds(5)))
+      << "a silent cell stays online";
+  EXPECT_GE(std::chrono::steady_clock::now() - silent_from, std::chrono::milliseconds(400))
+      << "offline before stale_after_s (0.5 s) passed";
+  ASSERT_TRUE(tick_until(
+      tick, [&] { return online(model) == true; }, std::chrono::seconds(5)))
+      << "not back online when samples resume";
   source.stop();
 }
 

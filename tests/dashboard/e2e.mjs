@@ -4,19 +4,13 @@
 // simulated cell over DDS.
 //
 // node e2e.mjs --feeder BIN --web-root DIR --node-modules DIR --chromium /usr/bin/chromium
-//              --artifacts DIR [--dashboard BIN --dds-feeder BIN]
+//              --artifacts DIR [--dashboard BIN --dds-feeder BIN --program-file DEMO.src]
 //
 // Every wait has a deadline; nothing sleeps to settle. Prints "N passed, N failed".
-import { spawn } from 'node:child_process';
 import { mkdirSync, writeFileSync } from 'node:fs';
-import { createRequire } from 'node:module';
 import path from 'node:path';
-import readline from 'node:readline';
+import { arg, DEADLINE_MS, launchBrowser, makeChecks, makeLog, startProcess, waiter } from './e2e_lib.mjs';
 
-function arg(name, fallback) {
-  const i = process.argv.indexOf(`--${name}`);
-  return i > 0 ? process.argv[i + 1] : fallback;
-}
 const feederBin = arg('feeder');
 const webRoot = arg('web-root');
 const nodeModules = arg('node-modules');
@@ -24,79 +18,35 @@ const chromiumPath = arg('chromium', '/usr/bin/chromium');
 const artifacts = arg('artifacts', '.');
 const dashboardBin = arg('dashboard');
 const ddsFeederBin = arg('dds-feeder');
-const programsDir = arg('programs');
+const programFile = arg('program-file');
 const viaDds = !!(dashboardBin && ddsFeederBin);
 const readOnly = process.argv.includes('--read-only');
 // A domain of its own per run, so parallel test runs and other cells do not mix.
 const domain = String(100 + (process.pid % 100));
 mkdirSync(artifacts, { recursive: true });
 
-const require = createRequire(path.join(path.resolve(nodeModules), 'noop.js'));
-const { chromium } = require('playwright-core');
-
-const DEADLINE_MS = 15000;
-const results = [];
-const log = [];
-function note(s) {
-  log.push(s);
-  console.log(s);
-}
+const { lines: log, note } = makeLog();
+const { results, check, summary } = makeChecks(note);
 
 // ------------------------------------------------------------------ processes
-
-/** A child process with line-wise stdout and a way to wait for a line. */
-function startProcess(bin, args, name) {
-  const child = spawn(bin, args, { stdio: ['pipe', 'pipe', 'pipe'] });
-  const lines = [];
-  const waiters = [];
-  readline.createInterface({ input: child.stdout }).on('line', (l) => {
-    lines.push(l);
-    note(`[${name}] ${l}`);
-    for (const w of [...waiters]) {
-      if (w.re.test(l)) {
-        waiters.splice(waiters.indexOf(w), 1);
-        w.resolve(l.match(w.re));
-      }
-    }
-  });
-  readline.createInterface({ input: child.stderr }).on('line', (l) => note(`[${name} stderr] ${l}`));
-  child.on('exit', (code, sig) => note(`[${name}] exited ${code ?? sig}`));
-  return {
-    child,
-    lines,
-    send: (l) => child.stdin.write(l + '\n'),
-    waitLine(re, ms = DEADLINE_MS) {
-      const hit = lines.find((l) => re.test(l));
-      if (hit) return Promise.resolve(hit.match(re));
-      return new Promise((resolve, reject) => {
-        const w = { re, resolve };
-        waiters.push(w);
-        setTimeout(() => {
-          if (waiters.includes(w)) {
-            waiters.splice(waiters.indexOf(w), 1);
-            reject(new Error(`${name}: no line matching ${re} within ${ms} ms`));
-          }
-        }, ms);
-      });
-    },
-  };
-}
 
 let cell; // the process that takes the scripted inputs
 let dash; // the process that serves the page
 let url;
 if (viaDds) {
-  cell = startProcess(ddsFeederBin, ['--domain', domain, '--localhost-only'], 'dds-feeder');
+  // The feeder publishes the program text on the program topic (contract D): no --programs.
+  cell = startProcess(ddsFeederBin, ['--domain', domain, '--localhost-only', '--program-file', programFile], 'dds-feeder', note);
   await cell.waitLine(/^publishing/);
   dash = startProcess(
     dashboardBin,
-    ['--port', '0', '--address', '127.0.0.1', '--web-root', webRoot, '--domain', domain, '--localhost-only', '--programs', programsDir],
+    ['--port', '0', '--address', '127.0.0.1', '--web-root', webRoot, '--domain', domain, '--localhost-only'],
     'dashboard',
+    note,
   );
   const m = await dash.waitLine(/^krcell dashboard: (http:\/\/\S+)/);
   url = m[1];
 } else {
-  cell = startProcess(feederBin, ['--web-root', webRoot, ...(readOnly ? ['--read-only'] : [])], 'feeder');
+  cell = startProcess(feederBin, ['--web-root', webRoot, ...(readOnly ? ['--read-only'] : [])], 'feeder', note);
   dash = cell;
   const m = await cell.waitLine(/^listening (http:\/\/\S+)/);
   url = m[1];
@@ -104,10 +54,7 @@ if (viaDds) {
 
 // ------------------------------------------------------------------ browser
 
-const browser = await chromium.launch({
-  executablePath: chromiumPath,
-  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking'],
-});
+const browser = await launchBrowser(nodeModules, chromiumPath);
 const page = await browser.newPage({ viewport: { width: 1500, height: 1100 } });
 const pageErrors = [];
 page.on('pageerror', (e) => {
@@ -118,17 +65,7 @@ page.on('console', (m) => {
   if (m.type() === 'error' || m.type() === 'warning') note(`[page ${m.type()}] ${m.text()}`);
 });
 
-async function check(name, fn) {
-  try {
-    await fn();
-    results.push([name, true]);
-    note(`PASS ${name}`);
-  } catch (e) {
-    results.push([name, false]);
-    note(`FAIL ${name}: ${e.message.split('\n')[0]}`);
-  }
-}
-const waitFor = (fn, arg, ms = DEADLINE_MS) => page.waitForFunction(fn, arg, { timeout: ms, polling: 50 });
+const waitFor = waiter(page);
 const mainRunLine = () =>
   page.evaluate(() => {
     const el = document.querySelector('#program .main-run');
@@ -197,6 +134,13 @@ async function fullChecks() {
     await waitFor((v) => document.getElementById('pose').dataset.a1 !== v, first);
   });
 
+  if (viaDds) {
+    await check('the program text comes from the cell over DDS (program topic)', async () => {
+      await waitFor(() => window.krcell.robots.get('demo/R1')?.topics.program?.origin === 'dds');
+      await waitFor(() => document.querySelector('#program .fold-head[data-fold-line="7"]'));
+    });
+  }
+
   await check('main-run pointer moves to the expected lines', async () => {
     for (const line of [12, 14, 16]) {
       cell.send(`line ${line}`);
@@ -235,6 +179,24 @@ async function fullChecks() {
     await waitFor(() => !document.querySelector('#messages .msg[data-id="7"]'));
     await waitFor(() => document.getElementById('reply').dataset.code === '0');
   });
+
+  if (viaDds) {
+    await check('dialog soft keys show as buttons and the answer reaches the cell', async () => {
+      cell.send('dlg 11 Which side?|Left||Right');
+      await waitFor(() => document.querySelectorAll('#messages .msg[data-id="11"] button.softkey:not([disabled])').length === 2);
+      const labels = await page.evaluate(() =>
+        [...document.querySelectorAll('#messages .msg[data-id="11"] button.softkey')].map((b) => `${b.dataset.key}=${b.textContent}`),
+      );
+      if (labels.join(',') !== '1=Left,3=Right') throw new Error(`soft keys shown: ${labels.join(',')}`);
+      await page.click('#messages .msg[data-id="11"] button.softkey[data-key="3"]');
+      await cell.waitLine(/^answered 11 3$/);
+      await waitFor(() => !document.querySelector('#messages .msg[data-id="11"]'));
+      await waitFor(() => {
+        const r = document.getElementById('reply');
+        return r.dataset.code === '0' && r.textContent.startsWith('answer 11:');
+      });
+    });
+  }
 
   await check('start is greyed out outside #EX', async () => {
     cell.send('mode T1');
@@ -276,6 +238,4 @@ async function stopAll() {
   if (dash !== cell) await stopProc(dash);
 }
 
-const failed = results.filter(([, ok]) => !ok).length;
-console.log(`${results.length - failed} passed, ${failed} failed`);
-process.exit(failed ? 1 : 0);
+process.exit(summary());

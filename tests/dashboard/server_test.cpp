@@ -202,6 +202,20 @@ TEST_F(ServerTest, CommandsReachTheSinkWithCanonicalArgumentsAndGetAReply) {
   EXPECT_EQ(sink.commands[0].args_json, R"({"message":7})");
 }
 
+TEST_F(ServerTest, DialogAnswerReachesTheSinkWithMessageAndKey) {
+  auto w = connect_ws();
+  w->read_type("hello");
+  w->send(R"({"type":"command","id":42,"cell":"demo","robot":"R1","command":"answer",)"
+          R"("args":{"key":3,"message":12}})");
+  const JsonValue r = w->read_type("reply");
+  EXPECT_EQ(r.find("id")->as_number(), 42);
+  EXPECT_EQ(r.find("code")->as_number(), 0);
+  std::lock_guard lock(sink.mutex);
+  ASSERT_EQ(sink.commands.size(), 1u);
+  EXPECT_EQ(sink.commands[0].name, "answer");
+  EXPECT_EQ(sink.commands[0].args_json, R"({"message":12,"key":3})");
+}
+
 TEST_F(ServerTest, MalformedOrOutOfRangeCommandsAreRefusedAndNeverReachTheSink) {
   auto w = connect_ws();
   w->read_type("hello");
@@ -222,6 +236,15 @@ TEST_F(ServerTest, MalformedOrOutOfRangeCommandsAreRefusedAndNeverReachTheSink) 
        R"("args":{"x":1}})",
        CommandReply::kRefusedBadArgs},
       {R"({"type":"command","id":5,"robot":"R1","command":"stop"})", CommandReply::kRefusedBadArgs},
+      {R"({"type":"command","id":6,"cell":"demo","robot":"R1","command":"answer",)"
+       R"("args":{"message":12,"key":8}})",
+       CommandReply::kRefusedBadArgs},
+      {R"({"type":"command","id":7,"cell":"demo","robot":"R1","command":"answer",)"
+       R"("args":{"message":12}})",
+       CommandReply::kRefusedBadArgs},
+      {R"({"type":"command","id":8,"cell":"demo","robot":"R1","command":"answer",)"
+       R"("args":{"message":0,"key":1}})",
+       CommandReply::kRefusedBadArgs},
   };
   for (const auto& c : cases) {
     w->send(c.text);

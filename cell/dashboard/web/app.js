@@ -245,11 +245,13 @@ function renderProgram(s, program) {
   }
   const module = (s.main_run && s.main_run.module) || s.program || null;
   let text = null;
+  let why = null;
   if (program && program.modules && module) {
     const m = program.modules.find((x) => x.name.toUpperCase() === module.toUpperCase());
     if (m) text = m.text;
+    else if (program.origin === 'dds') why = 'it is not a module of the program the cell published (a system module?)';
   }
-  programView.setSource(module, text);
+  programView.setSource(module, text, why);
   programView.setPointers(s.main_run, s.advance_run);
 }
 
@@ -275,6 +277,24 @@ function renderMessages(m) {
       b.dataset.cmd = 'ack';
       b.addEventListener('click', () => sendCommand('ack', { message: msg.id }, `acknowledge ${msg.id}`));
       li.appendChild(b);
+    }
+    if (msg.kind === 'dialog' && !msg.acknowledged && Array.isArray(msg.softkeys)) {
+      // Set_KrlDlg soft keys: key n is softkeys[n-1]; an empty text leaves that key out.
+      const keys = document.createElement('span');
+      keys.className = 'softkeys';
+      msg.softkeys.forEach((label, i) => {
+        if (!label) return;
+        const b = document.createElement('button');
+        b.className = 'softkey';
+        b.textContent = label;
+        b.dataset.cmd = 'answer';
+        b.dataset.key = String(i + 1);
+        b.addEventListener('click', () =>
+          sendCommand('answer', { message: msg.id, key: i + 1 }, `answer ${msg.id}: ${label}`),
+        );
+        keys.appendChild(b);
+      });
+      li.appendChild(keys);
     }
     ul.appendChild(li);
   }
@@ -443,8 +463,8 @@ function updateControls() {
     if (reason && !why.includes(reason)) why.push(`${b.dataset.cmd}: ${reason}`);
   }
   $('ov').disabled = refusal('override', r) !== '';
-  for (const b of document.querySelectorAll('#messages button.ack')) {
-    const reason = refusal('ack', r);
+  for (const b of document.querySelectorAll('#messages button.ack, #messages button.softkey')) {
+    const reason = refusal(b.dataset.cmd, r);
     b.disabled = reason !== '';
     b.title = reason;
   }

@@ -49,11 +49,13 @@ export class ProgramView {
     this.advance = null;
   }
 
-  /** Shows `text` of module `name` (re-renders only when it changed). */
-  setSource(name, text) {
-    if (name === this.module && text === this.text) return;
+  /** Shows `text` of module `name` (re-renders only when it changed); `why`: the reason when
+   *  there is no text (null: the cell publishes none). */
+  setSource(name, text, why = null) {
+    if (name === this.module && text === this.text && why === this.why) return;
     this.module = name;
     this.text = text;
+    this.why = why;
     this.open.clear();
     this.tree = text == null ? null : parseFolds(text);
     this.render();
@@ -74,10 +76,12 @@ export class ProgramView {
     if (!this.tree) {
       const p = document.createElement('div');
       p.className = 'placeholder';
-      p.textContent = this.module
-        ? `Source of ${this.module} not available: the cell does not publish program text; ` +
-          `start the dashboard with --programs DIR beside the cell.`
-        : 'No program selected.';
+      p.textContent = !this.module
+        ? 'No program selected.'
+        : this.why
+          ? `Source of ${this.module} not shown: ${this.why}.`
+          : `Source of ${this.module} not available: the cell publishes no program text ` +
+            `(krcell/<cell>/<robot>/program); for such a cell start the dashboard with --programs DIR.`;
       root.appendChild(p);
       return;
     }
