@@ -327,9 +327,53 @@ void rename_program(Context& c, const MirrorOptions& o, Outputs& out) {
 
 }  // namespace
 
+std::string mirror_config_text(const std::string& path, Report& rep) {
+  std::unique_ptr<LoadedFile> f = load_file(path);
+  const std::string& s = f->raw;
+  const LineIndex& li = *f->lines;
+  std::vector<Edit> edits;
+  for (std::uint32_t l = 1; l <= li.line_count(); ++l) {
+    std::size_t i = li.line_begin(l);
+    const std::size_t e = li.line_content_end(l);
+    while (i < e && (s[i] == ' ' || s[i] == '\t')) ++i;
+    std::string word;
+    while (i < e && is_name_char(s[i]))
+      word += static_cast<char>(std::toupper(static_cast<unsigned char>(s[i++])));
+    if ((word != "TOOL_DATA" && word != "BASE_DATA") || i >= e || s[i] != '[') continue;
+    const std::size_t brace = s.find('{', i);
+    if (brace == std::string::npos || brace > e) continue;
+    std::string why;
+    std::optional<Aggregate> agg = parse_aggregate(s, brace, &why);
+    if (!agg) throw EditError(Errc::BadPoint, f->where(brace), why);
+    AggregateEditor ed(s, *agg);
+    const Frame m = mirror_frame(frame_of(ed));
+    ed.set_real("Y", m.y);
+    ed.set_real("A", m.a);
+    ed.set_real("C", m.c);
+    std::vector<Edit> ee = ed.take_edits();
+    if (ee.empty()) continue;
+    rep.change(f->where(brace), s.substr(li.line_begin(l), brace - li.line_begin(l)) +
+                                    "mirrored: " + s.substr(agg->begin, agg->end - agg->begin) +
+                                    " -> " + aggregate_after(s, *agg, ee));
+    for (Edit& x : ee) edits.push_back(std::move(x));
+  }
+  return apply_edits(s, std::move(edits));
+}
+
 void mirror(Context& c, const MirrorOptions& o, Outputs& out) {
   const std::vector<int> sel = c.prog.select(c.opt.selection);
   if (!o.out.empty()) rename_program(c, o, out);
+  if (!o.config_out.empty()) {
+    if (!c.config())
+      throw EditError(Errc::BadOption, Where{o.config_out},
+                      "--config-out needs the cell's data list (--config $CONFIG.DAT)");
+    std::error_code ec;
+    if (fs::equivalent(o.config_out, c.config()->path(), ec))
+      throw EditError(Errc::BadOption, Where{o.config_out}, "--config-out names --config itself");
+    if (fs::exists(o.config_out) && !o.force)
+      throw EditError(Errc::OutputExists, Where{o.config_out}, "");
+    out.extra.emplace_back(o.config_out, mirror_config_text(c.config()->path(), c.rep));
+  }
   for_each_site(
       c, sel,
       [&](const SiteVisit& v, AggregateEditor& ed) {
@@ -415,6 +459,18 @@ Frame reference_offset(const std::string& ref_path, int points) {
   return motion::from_isometry(*dst * src->inverse());
 }
 
+AxisVector joint_from_increments(const AxisVector& increments, const AxisVector& per_degree) {
+  AxisVector deg{};
+  for (int i = 0; i < motion::kAxisCount; ++i) {
+    if (increments[i] == 0) continue;
+    if (!(per_degree[i] > 0) || !std::isfinite(per_degree[i]))
+      throw EditError(Errc::BadOption, Where{"--inc-per-deg"},
+                      "E" + std::to_string(i + 1) + ": increments per degree must be > 0");
+    deg[i] = increments[i] / per_degree[i];
+  }
+  return deg;
+}
+
 void shift(Context& c, const ShiftOptions& o) {
   const std::vector<int> sel = c.prog.select(c.opt.selection);
   ShiftSystem sys = o.system;
@@ -495,15 +551,85 @@ void shift(Context& c, const ShiftOptions& o) {
 
 // ---- reverse --------------------------------------------------------------------------------
 
+namespace {
+
+std::size_t find_word_in(std::string_view s, std::size_t b, std::size_t e, std::string_view w);
+std::pair<std::size_t, std::size_t> p_param_in(std::string_view s, std::size_t b, std::size_t e,
+                                               std::string_view key);
+
+/// Edits (absolute .SRC offsets) that make motion `m` go to `to` (the target text of another
+/// motion) instead of its own target: the statement's target expression and, for an inline
+/// form, the point name of the fold text and its %P parameter.
+std::vector<Edit> retarget(const Context& c, const Motion& m, const Motion& to) {
+  const LoadedFile& f = c.prog.src();
+  const std::string_view s = f.raw;
+  std::vector<Edit> e;
+  if (!m.stmt->target || m.target_text.empty() || to.target_text.empty())
+    throw EditError(Errc::ReverseUnsupported, f.where_line(m.line), "a motion without a target");
+  const std::size_t tb = f.offset_of(m.stmt->target->loc);
+  if (s.substr(tb, m.target_text.size()) != m.target_text)
+    throw EditError(Errc::ReverseUnsupported, f.where_line(m.line), "target not found");
+  e.push_back({tb, tb + m.target_text.size(), to.target_text});
+  if (const krl::Fold* fold = c.prog.fold_of(m)) {
+    // Inline forms name the point XP3 in the code and P3 in the fold text and %P.
+    auto form_name = [](const std::string& t) {
+      return t.size() > 1 && (t[0] == 'X' || t[0] == 'x') ? t.substr(1) : t;
+    };
+    const std::string old_name = form_name(m.target_text), new_name = form_name(to.target_text);
+    const LineIndex& li = *f.lines;
+    const std::size_t fb = li.line_begin(fold->begin_line);
+    const std::size_t fe = li.line_content_end(fold->begin_line);
+    const std::size_t meta = find_word_in(s, fb, fe, ";%");
+    const std::size_t text_end = meta == std::string_view::npos ? fe : meta;
+    const bool circ = ast::is_circular(m.stmt->motion);
+    // The point names follow the motion keyword: LIN P3 / CIRC P4 P5 (the target second).
+    std::size_t at = s.find("FOLD", fb);
+    at = at == std::string_view::npos ? fb : at + 4;
+    std::size_t found = std::string_view::npos;
+    for (int word = 0; word < (circ ? 3 : 2) && at < text_end; ++word) {
+      while (at < text_end && (s[at] == ' ' || s[at] == '\t')) ++at;
+      std::size_t we = at;
+      while (we < text_end && s[we] != ' ' && s[we] != '\t') ++we;
+      if (word == (circ ? 2 : 1)) {
+        if (krl::to_upper_ascii(std::string(s.substr(at, we - at))) !=
+            krl::to_upper_ascii(old_name))
+          break;
+        found = at;
+      }
+      at = we;
+    }
+    if (found == std::string_view::npos)
+      throw EditError(Errc::FormInconsistent, f.where_line(fold->begin_line),
+                      "the fold text does not name the point " + old_name);
+    e.push_back({found, found + old_name.size(), new_name});
+    if (meta != std::string_view::npos) {
+      const auto [vb, ve] = p_param_in(s, meta, fe, circ ? "3" : "2");
+      if (vb != std::string_view::npos) e.push_back({vb, ve, new_name});
+    }
+  }
+  return e;
+}
+
+}  // namespace
+
 void reverse(Context& c, const ReverseOptions& o) {
   const std::vector<int> sel = c.prog.select(c.opt.selection);
   LoadedFile& f = c.prog.src();
   const std::vector<Motion>& ms = c.prog.motions();
+  bool circles = false;
+  for (int i : sel) circles = circles || ast::is_circular(ms[i].stmt->motion);
+  if (circles && !o.paste_after)
+    throw EditError(Errc::ReverseUnsupported, f.where_line(ms[sel.front()].line),
+                    "a reversed circle starts at the circle's end point: paste the reversed "
+                    "path after the original (--paste-after)");
+  if (circles && sel.front() == 0)
+    throw EditError(Errc::ReverseUnsupported, f.where_line(ms[sel.front()].line),
+                    "the reversed path ends at the point before the selection: there is none");
   for (int i : sel) {
     const Motion& m = ms[i];
-    if (ast::is_circular(m.stmt->motion))
+    if (ast::is_circular(m.stmt->motion) && m.stmt->ca)
       throw EditError(Errc::ReverseUnsupported, f.where_line(m.line),
-                      "a circular motion (its auxiliary point belongs to the forward direction)");
+                      "a circle with a circular angle (CA)");
     if (m.in_spline)
       throw EditError(Errc::ReverseUnsupported, f.where_line(m.line),
                       "a segment of a spline block");
@@ -525,8 +651,18 @@ void reverse(Context& c, const ReverseOptions& o) {
   std::vector<std::string> units, gaps;
   for (std::size_t k = 0; k < sel.size(); ++k) {
     const Motion& m = ms[sel[k]];
-    std::string u(raw.substr(li.line_begin(m.first_line),
-                             li.line_next(m.last_line) - li.line_begin(m.first_line)));
+    const std::size_t ub = li.line_begin(m.first_line);
+    std::string u(raw.substr(ub, li.line_next(m.last_line) - ub));
+    if (circles) {
+      // With circles the path is reversed exactly: each block keeps its motion type, data and
+      // auxiliary point and goes back to the point its motion came from.
+      std::vector<Edit> e = retarget(c, m, ms[sel[k] - 1]);
+      for (Edit& x : e) {
+        x.begin -= ub;
+        x.end -= ub;
+      }
+      u = apply_edits(u, std::move(e));
+    }
     if (u.empty() || u.back() != '\n') u += eol;
     units.push_back(std::move(u));
     if (k + 1 < sel.size()) {
@@ -544,7 +680,8 @@ void reverse(Context& c, const ReverseOptions& o) {
   const std::size_t re = li.line_next(ms[sel.back()].last_line);
   std::string names;
   for (std::size_t k = sel.size(); k-- > 0;) {
-    names += ms[sel[k]].target_text.empty() ? "?" : ms[sel[k]].target_text;
+    const Motion& nm = circles ? ms[sel[k] - 1] : ms[sel[k]];
+    names += nm.target_text.empty() ? "?" : nm.target_text;
     if (k) names += ", ";
   }
   if (o.paste_after) {
@@ -654,6 +791,14 @@ std::pair<std::size_t, std::size_t> kv_param(std::string_view s, std::size_t b, 
     i = k;
   }
   return {std::string_view::npos, std::string_view::npos};
+}
+
+std::size_t find_word_in(std::string_view s, std::size_t b, std::size_t e, std::string_view w) {
+  return find_word(s, b, e, w, false);
+}
+std::pair<std::size_t, std::size_t> p_param_in(std::string_view s, std::size_t b, std::size_t e,
+                                               std::string_view key) {
+  return p_param(s, b, e, key);
 }
 
 enum class Family { Ptp, Cp };
@@ -1079,7 +1224,7 @@ int finish(Context& c, const Outputs& out, std::ostream& diff_out) {
     path[i] = out.path[i].empty() ? p.file(i).path : out.path[i];
     changed[i] = result[i] != p.file(i).raw || path[i] != p.file(i).path;
   }
-  if (!changed[0] && !changed[1]) {
+  if (!changed[0] && !changed[1] && out.extra.empty()) {
     c.rep.note("nothing changed; no file written");
     return 0;
   }
@@ -1122,8 +1267,19 @@ int finish(Context& c, const Outputs& out, std::ostream& diff_out) {
       }
       diff_out << unified_diff("a/" + p.file(i).path, "b/" + path[i], p.file(i).raw, p.edits(i));
     }
+    for (const auto& [xp, xt] : out.extra) {
+      ++files;
+      diff_out << "--- /dev/null\n+++ " << xp << "\n(new file, " << xt.size() << " bytes)\n";
+    }
     c.rep.note("dry run: " + std::to_string(files) + " file(s) would be written");
     return files;
+  }
+  for (const auto& [xp, xt] : out.extra) {
+    std::string what;
+    if (std::error_code ec = system::write_file_atomically(xp, xt, &what))
+      throw EditError(Errc::WriteFailed, Where{xp}, what + ": " + ec.message());
+    ++files;
+    c.rep.note("written: " + xp);
   }
   // The .DAT first: a .SRC is never left referring to data that is not written yet.
   for (int i : {1, 0}) {

@@ -93,11 +93,19 @@ motion::RobotModel load_model(const std::string& name, const std::string& dir);
 struct MirrorOptions {
   std::string out;  ///< new program name or path (NAME or DIR/NAME[.SRC]); empty: in place
   bool force = false;
+  /// Also write the mirrored tool and base data for the twin cell: a copy of --config
+  /// ($CONFIG.DAT) with every TOOL_DATA[n] and BASE_DATA[n] mirrored ({X,-Y,Z,-A,B,-C}).
+  std::string config_out;
 };
 /// Output paths of a command: per file (0 .SRC, 1 .DAT) where the result goes.
 struct Outputs {
   std::string path[2];  ///< empty: the input file itself
+  /// Further files the command writes (path, new text), e.g. mirror's $CONFIG.DAT copy.
+  std::vector<std::pair<std::string, std::string>> extra;
 };
+/// The text of a $CONFIG.DAT-like file with every TOOL_DATA[n]/BASE_DATA[n] value mirrored in
+/// the X-Z plane (the rest byte for byte); each change is reported.
+std::string mirror_config_text(const std::string& path, Report& rep);
 void mirror(Context& c, const MirrorOptions& o, Outputs& out);
 
 struct ShiftOptions {
@@ -107,6 +115,10 @@ struct ShiftOptions {
   std::string ref2, ref6;  ///< reference programs (2-point / 6-point)
 };
 void shift(Context& c, const ShiftOptions& o);
+/// Joint offsets given in encoder increments (Manual entry, "E1-E6 [Inc]") as degrees:
+/// increments[i] / per_degree[i]. Throws BadOption for a factor that is not > 0 where an
+/// increment is given.
+AxisVector joint_from_increments(const AxisVector& increments, const AxisVector& per_degree);
 /// The offset frame of a reference program (2 or 6 points), in BASE.
 Frame reference_offset(const std::string& ref_path, int points);
 

@@ -61,9 +61,38 @@ Frame shift_frame(const Frame& p, ShiftSystem sys, const Frame& offset, const Fr
       return compose(p, o);
     }
     case ShiftSystem::Joint:
+    case ShiftSystem::Tts:
       break;
   }
   return p;
+}
+
+std::optional<Eigen::Matrix3d> tts_frame(const Eigen::Vector3d& tangent,
+                                         const Eigen::Vector3d& tool_direction) {
+  if (tangent.norm() < 1e-9 || tool_direction.norm() < 1e-9) return std::nullopt;
+  const Eigen::Vector3d x = tangent.normalized();
+  const Eigen::Vector3d y_raw = tool_direction.normalized().cross(x);
+  if (y_raw.norm() < 1e-6) return std::nullopt;  // tool direction parallel to the path
+  const Eigen::Vector3d y = y_raw.normalized();
+  Eigen::Matrix3d r;
+  r.col(0) = x;
+  r.col(1) = y;
+  r.col(2) = x.cross(y);
+  return r;
+}
+
+std::optional<Eigen::Vector3d> circle_tangent(const Eigen::Vector3d& s, const Eigen::Vector3d& a,
+                                              const Eigen::Vector3d& e, const Eigen::Vector3d& at) {
+  const Eigen::Vector3d u = a - s, v = e - s;
+  const Eigen::Vector3d n = u.cross(v);
+  if (n.norm() < 1e-9 * std::max(1.0, u.norm() * v.norm())) return std::nullopt;
+  // Centre of the circumcircle.
+  const Eigen::Vector3d c =
+      s + (u.squaredNorm() * v.cross(n) + v.squaredNorm() * n.cross(u)) / (2 * n.squaredNorm());
+  // With n = (a - s) x (e - s) the travel s -> a -> e turns positively about n.
+  const Eigen::Vector3d t = n.normalized().cross(at - c);
+  if (t.norm() < 1e-9) return std::nullopt;
+  return t.normalized();
 }
 
 Frame two_point_offset(const Frame& r1, const Frame& r2) {

@@ -38,7 +38,21 @@ std::optional<Eigen::Isometry3d> base_from_points(const Eigen::Vector3d& p0,
                                                   const Eigen::Vector3d& p1,
                                                   const Eigen::Vector3d& p2);
 
-enum class ShiftSystem { Base, Tcp, World, Joint };
+/// Tts: the tool-based moving frame of HotEdit (manual 10.6.2.1; edit/hotedit_online.h); only
+/// online corrections take it (shift_frame leaves the point unchanged).
+enum class ShiftSystem { Base, Tcp, World, Joint, Tts };
+
+/// The TTS frame (manual 10.6.2.1) in the coordinates of the points: X along the path tangent,
+/// Y perpendicular to the plane of the tangent and the tool direction (Y = tool x tangent),
+/// Z = X x Y (the tool direction's part perpendicular to the path). nullopt when the tool
+/// direction is (nearly) parallel to the tangent or the tangent is zero.
+std::optional<Eigen::Matrix3d> tts_frame(const Eigen::Vector3d& tangent,
+                                         const Eigen::Vector3d& tool_direction);
+
+/// Unit tangent of the circle through s, a, e at the point `at` (one of them), in the direction
+/// of travel s -> a -> e; nullopt for a degenerate circle.
+std::optional<Eigen::Vector3d> circle_tangent(const Eigen::Vector3d& s, const Eigen::Vector3d& a,
+                                              const Eigen::Vector3d& e, const Eigen::Vector3d& at);
 
 /// Cartesian shift of a point given in $BASE:
 ///   Base:  P' = O * P   (offset and rotation relative to the base, about its origin)

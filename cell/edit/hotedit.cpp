@@ -7,22 +7,36 @@
 
 namespace krcell::edit {
 
+int hotedit_limit_violation(const HotEditLimits& l, ShiftSystem system, const Frame& o) {
+  const double v[6] = {o.x, o.y, o.z, o.a, o.b, o.c};
+  for (int i = 0; i < 6; ++i) {
+    if (system == ShiftSystem::Tts) {
+      if (i < 3 && l.tts[i] > 0 && std::fabs(v[i]) > l.tts[i]) return i;
+      continue;
+    }
+    if (system == ShiftSystem::Tcp && i == 0) continue;  // X is ignored in TCP
+    const double lim = l.base_world_limit(i);
+    if (lim > 0 && std::fabs(v[i]) > lim) return i;
+  }
+  return -1;
+}
+
 std::string correct_point(const std::string& dat_path, std::string_view dat_text,
                           const PointCorrection& c) {
   if (c.system == ShiftSystem::Joint)
     throw EditError(Errc::Unsupported, Where{dat_path}, "HotEdit corrects in BASE, WORLD or TCP");
+  if (c.system == ShiftSystem::Tts)
+    throw EditError(Errc::Unsupported, Where{dat_path},
+                    "TTS needs the program's path (HotEditSession, edit/hotedit_online.h)");
   if (c.limits) {
-    const Frame& o = c.offset;
-    const double mm = std::max({std::fabs(o.x), std::fabs(o.y), std::fabs(o.z)});
-    const double deg = std::max({std::fabs(o.a), std::fabs(o.b), std::fabs(o.c)});
-    if (c.limits->max_mm > 0 && mm > c.limits->max_mm)
+    const int bad = hotedit_limit_violation(*c.limits, c.system, c.offset);
+    if (bad >= 0) {
+      const double v[6] = {c.offset.x, c.offset.y, c.offset.z, c.offset.a, c.offset.b, c.offset.c};
       throw EditError(Errc::ValueRange, Where{dat_path},
-                      "offset " + format_real(mm) + " mm beyond the HotEdit limit " +
-                          format_real(c.limits->max_mm) + " mm");
-    if (c.limits->max_deg > 0 && deg > c.limits->max_deg)
-      throw EditError(Errc::ValueRange, Where{dat_path},
-                      "rotation " + format_real(deg) + " deg beyond the HotEdit limit " +
-                          format_real(c.limits->max_deg) + " deg");
+                      std::string("XYZABC").substr(bad, 1) + " " + format_real(v[bad]) +
+                          (bad < 3 ? " mm" : " deg") + " beyond the HotEdit limit " +
+                          format_real(c.limits->base_world_limit(bad)));
+    }
   }
   std::unique_ptr<LoadedFile> f = parse_text(dat_path, std::string(dat_text));
   const std::string want = krl::to_upper_ascii(c.point);

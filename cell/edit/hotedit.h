@@ -6,6 +6,7 @@
 // way data-list persistence does. Offline, `krcell edit shift` uses the same geometry.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -15,12 +16,26 @@
 
 namespace krcell::edit {
 
-/// HotEdit limits per coordinate (HOTEDIT.INI "Limits - Base/World"): |X|,|Y|,|Z| <= max_mm,
-/// |A|,|B|,|C| <= max_deg. A correction beyond them is refused (ValueRange).
+/// HotEdit limits (HOTEDIT.INI, manual 10.6.3): "Limits - Base/World" per coordinate of a
+/// BASE, WORLD or TCP correction and "Limits - TTS" per coordinate of a TTS correction. A value
+/// <= 0 is no limit. A correction beyond them is refused (ValueRange offline, HotEditLimit
+/// online).
 struct HotEditLimits {
-  double max_mm = 0;   ///< mm; <= 0: no limit
-  double max_deg = 0;  ///< degrees; <= 0: no limit
+  double max_mm = 0;                   ///< |X|,|Y|,|Z| (mm) where `base_world` gives none
+  double max_deg = 0;                  ///< |A|,|B|,|C| (deg) where `base_world` gives none
+  std::array<double, 6> base_world{};  ///< X, Y, Z mm; A, B, C deg
+  std::array<double, 3> tts{};         ///< X, Y, Z mm (the manual: more than 5 mm is not sensible)
+  bool tts_tool_z = false;  ///< the tool direction is the tool's Z axis (default its X axis)
+
+  /// Limit of coordinate i (0..5 = X..C) of a Base/World/TCP correction (<= 0: none).
+  double base_world_limit(int i) const {
+    return base_world[i] > 0 ? base_world[i] : (i < 3 ? max_mm : max_deg);
+  }
 };
+
+/// The coordinate (0..5 = X..C) of `offset` beyond the limits for `system`, or -1. TTS looks at
+/// X, Y, Z only.
+int hotedit_limit_violation(const HotEditLimits& l, ShiftSystem system, const Frame& offset);
 
 struct PointCorrection {
   std::string point;                       ///< data-list variable, e.g. "XP3" (any case)

@@ -9,7 +9,9 @@
 
 #include "edit/commands.h"
 #include "edit/hotedit.h"
+#include "edit/hotedit_online.h"
 #include "edit/limits.h"
+#include "edit/limits_recorder.h"
 #include "edit/usage.h"
 #include "system/atomic_file.h"
 
@@ -132,13 +134,19 @@ int edit_main(int argc, char** argv) {
   add_common(m, common);
   std::string out;
   m->add_option("--out", out, "write a new program NAME (File - Mirror)");
-  m->add_flag("--force", force, "overwrite an existing --out program");
+  m->add_flag("--force", force, "overwrite an existing --out program (and --config-out)");
+  std::string config_out;
+  m->add_option("--config-out", config_out,
+                "also write the mirrored TOOL_DATA/BASE_DATA of --config to this file");
   // shift
   CLI::App* s = app.add_subcommand("shift", "offset points (Manual entry, 2/6-point shift)");
   add_common(s, common);
   std::string in_sys, by, ref2, ref6;
   s->add_option("--in", in_sys, "base, tcp, world or joint");
   s->add_option("--by", by, "X,Y,Z,A,B,C (joint: A1..A6 in degrees)");
+  std::string inc_per_deg;
+  s->add_option("--inc-per-deg", inc_per_deg,
+                "joint: --by gives encoder increments E1..E6; K1,..,K6 increments per degree");
   s->add_option("--ref2", ref2, "2-point reference program");
   s->add_option("--ref6", ref6, "6-point reference program");
   // reverse
@@ -189,10 +197,42 @@ int edit_main(int argc, char** argv) {
   ls->add_option("--axes", axes_s, "axes 1..12 (default: all recorded)");
   ls->add_option("--buffer", buffer, "buffer in degrees (default 5, as the manual)");
   ls->add_flag("--dry-run", l_dry, "print a diff, write nothing");
+  CLI::App* lrec = l->add_subcommand("record", "record the axis ranges of program runs");
+  std::string rec_out, rec_robot = "kr6-2", rec_robots_dir;
+  std::vector<std::string> rec_programs, rec_with, rec_traces;
+  double rec_max_time = 3600;
+  bool rec_append = false;
+  lrec->add_option("--out", rec_out, "axis recording file to write")->required();
+  lrec->add_option("programs", rec_programs, "programs (.SRC) to run in-process");
+  lrec->add_option("--with", rec_with, "further modules of every program ($CONFIG.DAT, ...)");
+  lrec->add_option("--trace", rec_traces, "`krcell run --trace` CSV files instead of runs");
+  lrec->add_option("--robot", rec_robot, "robot model (default kr6-2)");
+  lrec->add_option("--robots-dir", rec_robots_dir, "robot models directory");
+  lrec->add_option("--max-time", rec_max_time, "robot-time limit per program, s (default 3600)");
+  lrec->add_flag("--append", rec_append, "join with the ranges already in --out");
   CLI::App* lr = l->add_subcommand("reset", "restore the saved limits");
   lr->add_option("--machine", machine, "$MACHINE.DAT-like file")->required();
   lr->add_option("--axes", axes_s, "axes 1..12 (default: all saved)");
   lr->add_flag("--dry-run", l_dry, "print a diff, write nothing");
+
+  // hotedit (online, over DDS)
+  CLI::App* h = app.add_subcommand("hotedit", "HotEdit: correct a point of a running cell");
+  HotEditRemote hr;
+  std::string h_system, h_offset;
+  h->add_option("point", hr.point, "data-list point, e.g. XP3");
+  h->add_option("--cell", hr.cell, "cell name")->required();
+  h->add_option("--robot", hr.robot, "robot name (default: from --config, else R1)");
+  h->add_option("--config", hr.config, "cell config (its dds: section)");
+  h->add_option("--domain", hr.domain, "DDS domain (default 0)");
+  h->add_option("--discovery-server", hr.discovery_server, "host:port[;host:port]");
+  h->add_option("--security", hr.security_dir, "DDS Security directory");
+  h->add_option("--identity", hr.identity, "security identity (default operator)");
+  h->add_flag("--localhost", hr.localhost_only, "UDP on 127.0.0.1 only");
+  h->add_option("--timeout-ms", hr.timeout_ms, "wait for the reply (default 5000)");
+  h->add_option("--system", h_system, "BASE, TCP, WORLD or TTS");
+  h->add_option("--offset", h_offset, "X,Y,Z,A,B,C (mm, deg; TTS: X,Y,Z)");
+  h->add_flag("--undo", hr.undo, "undo the corrections of POINT (none: all) not yet saved");
+  h->add_flag("--save", hr.save, "write the corrected points into the .DAT");
 
   try {
     app.parse(argc, argv);
@@ -209,6 +249,52 @@ int edit_main(int argc, char** argv) {
   }
 
   try {
+    if (h->parsed()) {
+      if (hr.undo && hr.save)
+        throw EditError(Errc::BadOption, Where{"hotedit"}, "--undo or --save, not both");
+      if (!hr.undo && !hr.save) {
+        if (hr.point.empty() || h_system.empty() || h_offset.empty())
+          throw EditError(Errc::BadOption, Where{"hotedit"},
+                          "POINT, --system and --offset are needed (or --undo / --save)");
+        hr.value = h_system + " " + h_offset;
+        std::string why;
+        if (!parse_hotedit_value(hr.value, why))
+          throw EditError(Errc::BadOption, Where{"hotedit"}, why);
+      }
+#ifdef KRCELL_EDIT_WITH_DDS
+      return hotedit_remote(hr);
+#else
+      throw EditError(Errc::Unsupported, Where{"hotedit"},
+                      "this krcell is built without DDS (KRCELL_WITH_DDS=OFF)");
+#endif
+    }
+    if (lrec->parsed()) {
+      AxisRecording rec;
+      if (rec_append) {
+        const std::string old = read_all(rec_out, true);
+        if (!old.empty()) rec = parse_recording(rec_out, old);
+      }
+      if (rec_programs.empty() && rec_traces.empty())
+        throw EditError(Errc::BadOption, Where{"limits record"}, "give programs or --trace files");
+      if (!rec_programs.empty()) {
+        std::vector<RecordRun> runs;
+        for (const std::string& p : rec_programs) runs.push_back(RecordRun{p, rec_with});
+        merge_recording(rec, record_programs(runs, rec_robot, rec_robots_dir, rec_max_time),
+                        rec_out);
+      }
+      for (const std::string& t : rec_traces)
+        merge_recording(rec, ranges_from_trace(t, read_all(t)), t);
+      std::string what;
+      if (auto ec = system::write_file_atomically(rec_out, format_recording(rec), &what))
+        throw EditError(Errc::WriteFailed, Where{rec_out}, what + ": " + ec.message());
+      std::cout << "limits record: " << rec.samples << " samples -> " << rec_out << "\n";
+      for (int i = 0; i < kLimitAxes; ++i)
+        if (rec.axes[i].set)
+          std::cout << "  " << (i < 6 ? "A" : "E") << (i % 6) + 1 << " "
+                    << format_real(rec.axes[i].min) << " .. " << format_real(rec.axes[i].max)
+                    << "\n";
+      return 0;
+    }
     if (l->parsed()) {
       Report rep;
       const std::vector<int> axes = parse_axes(axes_s);
@@ -260,7 +346,7 @@ int edit_main(int argc, char** argv) {
     std::string name;
     if (m->parsed()) {
       name = "mirror";
-      mirror(ctx, MirrorOptions{out, force}, outs);
+      mirror(ctx, MirrorOptions{out, force, config_out}, outs);
     } else if (s->parsed()) {
       name = "shift";
       ShiftOptions so;
@@ -281,10 +367,21 @@ int edit_main(int argc, char** argv) {
         } else if (in_sys == "joint") {
           so.system = ShiftSystem::Joint;
           so.joint = {f.x, f.y, f.z, f.a, f.b, f.c};
+          if (!inc_per_deg.empty()) {
+            const Frame k = parse_frame_option("--inc-per-deg", inc_per_deg);
+            so.joint = joint_from_increments({f.x, f.y, f.z, f.a, f.b, f.c},
+                                             {k.x, k.y, k.z, k.a, k.b, k.c});
+            rep.note("shift: increments E1..E6 as degrees: " + format_real(so.joint[0]) + ", " +
+                     format_real(so.joint[1]) + ", " + format_real(so.joint[2]) + ", " +
+                     format_real(so.joint[3]) + ", " + format_real(so.joint[4]) + ", " +
+                     format_real(so.joint[5]));
+          }
         } else {
           throw EditError(Errc::BadOption, Where{"--in"},
                           "'" + in_sys + "': base, tcp, world, joint");
         }
+        if (!inc_per_deg.empty() && so.system != ShiftSystem::Joint)
+          throw EditError(Errc::BadOption, Where{"--inc-per-deg"}, "only with --in joint");
         so.offset = f;
         if (so.system == ShiftSystem::Tcp && f.x != 0)
           rep.note("shift: X of a TCP offset is ignored (manual 10.5.2)");

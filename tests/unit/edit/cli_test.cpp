@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <cstdio>
 #include <cstdlib>
+#include <sstream>
 
 #include "test_support.h"
 
@@ -102,6 +103,41 @@ TEST(EditCli, LimitsSetAndReset) {
   r = run("limits reset --machine '" + m + "'");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("error 9716"), std::string::npos);
+}
+
+TEST(EditCli, LimitsRecordThenSetWithTheBuffer) {
+  TempDir t;
+  const std::string src = t.copy("trace/SEAM.SRC");
+  t.copy("trace/SEAM.DAT");
+  const std::string machine = t.copy("limits/$MACHINE.DAT");
+  const std::string rec = (t.path() / "run.rec").string();
+  CliRun r = run("limits record --out '" + rec + "' '" + src + "'");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string text = read(rec);
+  EXPECT_EQ(text.rfind("krcell-axis-recording 1\n", 0), 0u) << text;
+  // The run starts at {A1 0,A2 -90,A3 90,...}: A2's maximum range includes -90, A3's minimum 90.
+  std::istringstream in(text);
+  std::string line;
+  double a3min = 0, a3max = 0;
+  while (std::getline(in, line))
+    if (line.rfind("A3 ", 0) == 0) std::sscanf(line.c_str(), "A3 %lf %lf", &a3min, &a3max);
+  EXPECT_NEAR(a3min, 90.0, 1e-6);
+  EXPECT_GT(a3max, 100.0);
+  r = run("limits set --recording '" + rec + "' --machine '" + machine + "' --axes 3");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(read(machine).find("$SOFTN_END[3]=85.0"), std::string::npos) << read(machine);
+  r = run("limits record --out '" + rec + "' '" + t.path().string() + "/MISSING.SRC'");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("error 97"), std::string::npos) << r.out;
+}
+
+TEST(EditCli, HoteditChecksItsArgumentsBeforeConnecting) {
+  CliRun r = run("hotedit --cell demo XP3 --system JOINT --offset 1,2,3");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("error 9700"), std::string::npos) << r.out;
+  r = run("hotedit --cell demo XP3");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("--system and --offset"), std::string::npos) << r.out;
 }
 
 }  // namespace
