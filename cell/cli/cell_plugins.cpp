@@ -3,8 +3,6 @@
 #include <yaml-cpp/yaml.h>
 #include <ostream>
 
-#include "io/cell_config.h"
-
 namespace krcell::cli {
 
 std::optional<CellPlugins> open_cell_plugins(const std::string& config_file, bool activate,
@@ -23,8 +21,8 @@ std::optional<CellPlugins> open_cell_plugins(const std::string& config_file, boo
   hopt.plugin_dirs = io::default_plugin_dirs();
   out.host = std::make_unique<io::PluginHost>(hopt);
   try {
-    const io::CellPluginConfig pcfg = io::load_cell_plugins(config_file, io::IoSize::k1024);
-    out.host->load_or_throw(pcfg);
+    out.config = io::load_cell_plugins(config_file, io::IoSize::k1024);
+    out.host->load_or_throw(out.config);
     if (activate) out.host->activate_or_throw();
   } catch (const io::ConfigError& e) {
     for (const auto& d : e.diagnostics()) err << d.format() << "\n";

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "io/cell_config.h"
 #include "io/host.h"
 #include "motion/robot_model.h"
 
@@ -14,10 +15,12 @@ namespace krcell::cli {
 
 struct CellPlugins {
   std::unique_ptr<io::PluginHost> host;
-  std::string model;  ///< robot.model of the config ("" if not given)
+  io::CellPluginConfig config;  ///< the `plugins:` section as loaded
+  std::string model;            ///< robot.model of the config ("" if not given)
 };
 
-/// Loads the `plugins:` of `config_file` (activated when `activate`). Errors go to `err` as
+/// Loads the `plugins:` of `config_file` (activated when `activate`) for krcell run, check and
+/// serve. Errors go to `err` as
 /// "file:line:col: error NNNN: ..." lines; nullopt then.
 std::optional<CellPlugins> open_cell_plugins(const std::string& config_file, bool activate,
                                              std::ostream& err);

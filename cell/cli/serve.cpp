@@ -22,9 +22,11 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "cell_plugins.h"
 #include "commands.h"
 #include "edit/limits_recorder.h"
 #include "io/cell_config.h"
@@ -145,27 +147,16 @@ int serve_main(int argc, char** argv) {
   }
 
   // I/O plugins.
-  io::HostOptions hopt;
-  hopt.plugin_dirs = io::default_plugin_dirs();
-  io::PluginHost host(hopt);
+  std::optional<CellPlugins> plugins = open_cell_plugins(config_file, true, std::cerr);
+  if (!plugins) return 1;
+  io::PluginHost& host = *plugins->host;
   bool sim = false;
   std::vector<bool> sim_inputs(4097, false);  // $IN indices owned by a sim plugin
-  try {
-    const io::CellPluginConfig pcfg = io::load_cell_plugins(config_file, io::IoSize::k1024);
-    for (const auto& p : pcfg.plugins) {
-      if (p.type != "sim") continue;
-      sim = true;
-      for (int i = 1; i < static_cast<int>(sim_inputs.size()); ++i)
-        if (p.owns.owns_in(i)) sim_inputs[static_cast<std::size_t>(i)] = true;
-    }
-    host.load_or_throw(pcfg);
-    host.activate_or_throw();
-  } catch (const io::ConfigError& e) {
-    for (const auto& d : e.diagnostics()) std::cerr << d.format() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << config_file << ": plugins: " << e.what() << "\n";
-    return 1;
+  for (const auto& p : plugins->config.plugins) {
+    if (p.type != "sim") continue;
+    sim = true;
+    for (int i = 1; i < static_cast<int>(sim_inputs.size()); ++i)
+      if (p.owns.owns_in(i)) sim_inputs[static_cast<std::size_t>(i)] = true;
   }
 
   std::signal(SIGTERM, on_serve_signal);

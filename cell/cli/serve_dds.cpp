@@ -3,8 +3,8 @@
 #ifdef KRCELL_WITH_DDS
 
 #include <algorithm>
+#include <bit>
 #include <iostream>
-#include <regex>
 #include <sstream>
 #include <tuple>
 
@@ -442,45 +442,26 @@ DdsFace::~DdsFace() {
   bridge_.reset();
 }
 
-/// TOOL_DATA[n] / BASE_DATA[n] of the running controller (valid entries only) into the config.
+/// TOOL_DATA[n] / BASE_DATA[n] of the running controller (valid entries only) into the config:
+/// the six REAL cells X, Y, Z, A, B, C of each FRAME.
 void fill_frames(const vm::ProgramRun& run, dds::CellConfig& c) {
-  static const std::regex kComponent("\"([XYZABC])\":\\s*(-?[0-9.eE+-]+)");
+  const vm::Interpreter& vm = run.interpreter();
   for (const auto& [name, count, out] :
        {std::tuple<const char*, int, std::vector<dds::NumberedFrame>*>{"TOOL_DATA", 16, &c.tools},
         {"BASE_DATA", 32, &c.bases}}) {
     out->clear();
     for (int n = 1; n <= count; ++n) {
-      const auto v = run.value_json(std::string(name) + "[" + std::to_string(n) + "]");
-      if (!v || v->find("null") != std::string::npos) continue;
-      dds::NumberedFrame f;
-      f.number = n;
-      f.name = std::string(name) + "[" + std::to_string(n) + "]";
-      int seen = 0;
-      for (std::sregex_iterator it(v->begin(), v->end(), kComponent), end; it != end; ++it) {
-        const double x = std::stod((*it)[2].str());
-        switch ((*it)[1].str()[0]) {
-          case 'X':
-            f.frame.x = x;
-            break;
-          case 'Y':
-            f.frame.y = x;
-            break;
-          case 'Z':
-            f.frame.z = x;
-            break;
-          case 'A':
-            f.frame.a = x;
-            break;
-          case 'B':
-            f.frame.b = x;
-            break;
-          default:
-            f.frame.c = x;
-            break;
-        }
-        ++seen;
+      const std::string path = std::string(name) + "[" + std::to_string(n) + "]";
+      const vm::Interpreter::Resolved r = vm.resolve(path);
+      if (!r.found || r.addr >= 0 || r.count != 6) continue;  // data-list statics only
+      const auto first = static_cast<std::size_t>(~r.addr);
+      double v[6];
+      bool valid = true;
+      for (std::size_t k = 0; k < 6; ++k) {
+        valid = valid && vm.statics_valid()[first + k] != 0;
+        v[k] = std::bit_cast<float>(vm.statics()[first + k]);
       }
-      if (seen == 6) out->push_back(std::move(f));
+      if (valid) out->push_back({n, path, dds::Frame{v[0], v[1], v[2], v[3], v[4], v[5]}});
     }
   }
 }

@@ -69,18 +69,7 @@ Arg arg(const std::uint32_t* args, const std::uint8_t* valid, int k) {
 /// The characters currently assigned to a string argument (the valid prefix).
 std::string string_arg(Interpreter& vm, const Arg& a) {
   if (a.count < 0) return a.value_valid ? std::string(1, static_cast<char>(a.value)) : "";
-  std::string s;
-  const auto addr = static_cast<std::int32_t>(a.value);
-  // An open array parameter (`sText[]` passed on) has no length here (count 0): its value ends
-  // at the first invalid cell, at most 1024 characters.
-  const std::int32_t count = a.count == 0 ? 1024 : a.count;
-  for (std::int32_t k = 0; k < count; ++k) {
-    const std::int32_t p = addr >= 0 ? addr + k : addr - k;
-    const std::uint8_t* v = vm.valid_at(p);
-    if (!v || !*v) break;
-    s += static_cast<char>(*vm.cell_at(p));
-  }
-  return s;
+  return string_at(vm, static_cast<std::int32_t>(a.value), a.count);
 }
 
 /// Writes `s` into a CHAR array argument; the cells after it become invalid.
@@ -113,6 +102,16 @@ std::string chars_at(Interpreter& vm, std::int32_t addr, std::int32_t off, std::
   }
   return s;
 }
+
+}  // namespace
+
+std::string string_at(Interpreter& vm, std::int32_t addr, std::int32_t count) {
+  // An open array parameter (`sText[]` passed on) has no length here (count 0): its value ends
+  // at the first invalid cell, at most 1024 characters.
+  return chars_at(vm, addr, 0, count == 0 ? 1024 : count);
+}
+
+namespace {
 
 /// A cell at address `addr` + `off` if it is valid.
 const std::uint32_t* valid_cell(Interpreter& vm, std::int32_t addr, std::int32_t off) {

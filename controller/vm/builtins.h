@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <string_view>
 
 namespace krcell::krl {
@@ -12,6 +13,8 @@ class TypeTable;
 }  // namespace krcell::krl
 
 namespace krcell::vm {
+
+class Interpreter;
 
 enum class BuiltinId : std::int32_t {
   None,
@@ -47,5 +50,9 @@ std::string_view builtin_name(BuiltinId id);
 bool builtin_arg_by_ref(BuiltinId id, std::size_t index);
 /// The type a value argument is converted to (nullptr: as it is).
 const krl::Type* builtin_arg_type(BuiltinId id, std::size_t index, const krl::TypeTable& types);
+
+/// The characters assigned to the CHAR array of `count` cells at address `addr` (the valid
+/// prefix; count 0: an open array parameter, up to the first invalid cell, at most 1024).
+std::string string_at(Interpreter& vm, std::int32_t addr, std::int32_t count);
 
 }  // namespace krcell::vm

@@ -1,11 +1,13 @@
 // CALL_HOST: functions of the host and plugins (vm/host_functions.h), and variable writes from
 // outside the program (ProgramRun::write_variable, HostReply::writes).
 #include <bit>
-#include <cctype>
 #include <cmath>
 #include <string>
 
+#include "krl/source.h"
+#include "krl/symbols.h"
 #include "krl/types.h"
+#include "vm/builtins.h"
 #include "vm/interpreter.h"
 #include "vm/value_text.h"
 
@@ -21,25 +23,21 @@ std::vector<std::string> host_prototypes(const HostFunctions& fns) {
 
 namespace {
 
-/// NAME of "EXTFCT INT NAME(...)" / "EXT NAME(...)", upper case.
+/// NAME of "EXTFCT INT NAME(...)" / "EXT NAME(...)", upper case, read as the checker reads it.
 std::string prototype_name(const std::string& proto) {
-  const std::size_t paren = proto.find('(');
-  std::size_t end = paren == std::string::npos ? proto.size() : paren;
-  while (end > 0 && proto[end - 1] == ' ') --end;
-  std::size_t b = end;
-  while (b > 0 && proto[b - 1] != ' ' && proto[b - 1] != '\t') --b;
-  std::string n = proto.substr(b, end - b);
-  for (char& c : n) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  return n;
+  krl::ProtoSpelling ps;
+  return krl::parse_prototype(proto, ps) ? krl::to_upper_ascii(ps.name) : std::string();
 }
 
 }  // namespace
 
 void Interpreter::bind_host_functions(const HostFunctions& fns) {
   hosts_.assign(img_.host_calls.size(), nullptr);
-  for (std::size_t i = 0; i < img_.host_calls.size(); ++i) {
-    for (const auto& f : fns) {
-      if (f && prototype_name(f->prototype()) == img_.host_calls[i].name) hosts_[i] = f;
+  for (const auto& f : fns) {
+    if (!f) continue;
+    const std::string name = prototype_name(f->prototype());
+    for (std::size_t i = 0; i < img_.host_calls.size(); ++i) {
+      if (img_.host_calls[i].name == name) hosts_[i] = f;
     }
   }
 }
@@ -112,16 +110,10 @@ bool Interpreter::host_call(std::int32_t index, const std::uint32_t* args, std::
         case HostValue::Kind::Bool:
           hv.b = v != 0;
           break;
-        case HostValue::Kind::String: {
-          const auto addr = static_cast<std::int32_t>(v);
-          const auto n = static_cast<std::int32_t>(args[2 * k + 1]);
-          for (std::int32_t c = 0; c < n && c < 1024; ++c) {
-            const std::int32_t a = addr >= 0 ? addr + c : addr - c;
-            if (!*valid_at(a)) break;
-            hv.s += static_cast<char>(*cell_at(a));
-          }
+        case HostValue::Kind::String:
+          hv.s = string_at(*this, static_cast<std::int32_t>(v),
+                           static_cast<std::int32_t>(args[2 * k + 1]));
           break;
-        }
       }
       in.push_back(std::move(hv));
     }
