@@ -35,6 +35,14 @@ struct OpInfo {
 };
 const OpInfo& op_info(Op op);
 
+/// The first part of a fused instruction (`add.i.f+jf.gt` is `add.i.f`); any other op itself.
+/// Stepping runs the parts apart.
+constexpr Op unfused(Op op) {
+  if (op >= Op::ADD_JF_EQ_IKF && op <= Op::ADD_JF_GE_IKF) return Op::ADD_IF;
+  if (op >= Op::ADDK_JF_EQ_IKF && op <= Op::ADDK_JF_GE_IKF) return Op::ADD_IKF;
+  return op;
+}
+
 /// Instruction flags.
 enum : std::uint16_t {
   kStmtStart = 1,  ///< first instruction of a KRL statement (stepping, pointers)

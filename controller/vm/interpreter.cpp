@@ -562,22 +562,24 @@ std::vector<FramePos> Interpreter::call_stack() const {
   return out;
 }
 
-void* const* const* Interpreter::threaded(void* const* labels, bool stepping) {
+const Interpreter::ThreadedInstr* const* Interpreter::threaded(void* const* labels, bool stepping) {
   Threaded& t = threaded_[stepping ? 1 : 0];
   if (t.code.size() != img_.codes.size()) {
-    // Every code at once: one table of handler addresses, each code's part found by its start.
+    // Every code at once in one array, each code's part found by its start.
     std::size_t total = 0;
     for (const Code& c : img_.codes) total += c.instrs.size();
-    t.handlers.clear();
-    t.handlers.reserve(total);
+    t.instrs.clear();
+    t.instrs.reserve(total);
     for (const Code& c : img_.codes) {
-      for (const Instr& in : c.instrs)
-        t.handlers.push_back(labels[static_cast<std::size_t>(in.op)]);
+      for (const Instr& in : c.instrs) {
+        t.instrs.push_back(ThreadedInstr{labels[static_cast<std::size_t>(in.op)], in.a, in.b, in.c,
+                                         in.d, in.op, in.flags});
+      }
     }
     t.code.assign(img_.codes.size(), nullptr);
     std::size_t at = 0;
     for (std::size_t k = 0; k < img_.codes.size(); ++k) {
-      t.code[k] = t.handlers.data() + at;
+      t.code[k] = t.instrs.data() + at;
       at += img_.codes[k].instrs.size();
     }
   }
@@ -610,9 +612,9 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   if (frames_.empty()) return status_ = RunStatus::Ended;
 
   // Direct threading (GCC/Clang labels as values): every handler ends in its own indirect jump,
-  // which the branch predictor learns per opcode. The handler of every instruction is looked up
-  // once per code (threaded()): a dispatch is one load indexed by pc, not the opcode's load
-  // followed by the table's.
+  // which the branch predictor learns per opcode. Every instruction carries its handler's
+  // address (threaded()): a dispatch is one load through the instruction pointer, and the
+  // instruction pointer is the only position the handlers keep (the index is ip - B).
   static void* const kLabels[] = {
 #define KRL_OP(name, mnemonic, format, meaning) &&L_##name,
 #include "vm/opcodes.def"
@@ -629,11 +631,10 @@ RunStatus Interpreter::run(std::uint64_t budget) {
 
   Frame* f = &frames_.back();
   const Code* code = &img_.codes[static_cast<std::size_t>(f->code)];
-  const Instr* ins = code->instrs.data();
   const DimInfo* dims = code->dims.data();
-  void* const* const* const handlers = threaded(labels, stepping);
-  void* const* H = handlers[f->code];
-  std::uint32_t pc = f->pc;
+  const ThreadedInstr* const* const tcode = threaded(labels, stepping);
+  const ThreadedInstr* B = tcode[f->code];  // the current code's first instruction
+  const ThreadedInstr* ip = B + f->pc;
   std::uint32_t* S = stack_.data() + f->fp;
   std::uint8_t* SV = stack_valid_.data() + f->fp;
   std::uint32_t* T = statics_.data();
@@ -656,15 +657,24 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       mark_dirty(~r_);  \
     }                   \
   } while (0)
-#define SYNC() (f->pc = pc)
+// SET of a frame cell (`_F` forms): the operand read once (a store to S may alias the
+// instruction's fields, so ip->a would be read again).
+#define SET_F(r, v)     \
+  do {                  \
+    const Ref r_ = (r); \
+    S[r_] = (v);        \
+    SV[r_] = 1;         \
+  } while (0)
+#define PC() static_cast<std::uint32_t>(ip - B)
+#define AT(target) (B + (target))  // the instruction at index target of the current code
+#define SYNC() (f->pc = PC())
 #define RELOAD()                                           \
   do {                                                     \
     f = &frames_.back();                                   \
     code = &img_.codes[static_cast<std::size_t>(f->code)]; \
-    ins = code->instrs.data();                             \
     dims = code->dims.data();                              \
-    H = handlers[f->code];                                 \
-    pc = f->pc;                                            \
+    B = tcode[f->code];                                    \
+    ip = B + f->pc;                                        \
     S = stack_.data() + f->fp;                             \
     SV = stack_valid_.data() + f->fp;                      \
   } while (0)
@@ -685,52 +695,47 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     LEAVE(status_);           \
   } while (0)
 
-  // Dispatches done (jumps, calls, returns), plus the instruction a handler leaves from: every
-  // way out adds them to executed_ (LEAVE, out_of_budget).
-  std::uint64_t n = 0;
-#define LEAVE(x)                         \
-  do {                                   \
-    const RunStatus leave_ = (x);        \
-    executed_ += n < budget ? n + 1 : n; \
-    return leave_;                       \
+  // Dispatches left (jumps, calls and returns count down from the budget). Every way out adds
+  // the dispatches done, plus the instruction a handler leaves from, to executed_ (LEAVE,
+  // out_of_budget).
+  std::uint64_t left = budget;
+#define LEAVE(x)                                               \
+  do {                                                         \
+    const RunStatus leave_ = (x);                              \
+    executed_ += left > 0 ? budget - left + 1 : budget - left; \
+    return leave_;                                             \
   } while (0)
-  const Instr* ip = nullptr;
   // The budget counts jumps, calls and returns (DISPATCH): every loop iteration passes one.
   // Straight-line instructions (NEXT) neither count nor test (a counter updated by every
   // instruction costs a memory round trip per instruction once it is spilled).
-#define DISPATCH()                         \
-  do {                                     \
-    if (++n >= budget) goto out_of_budget; \
-    ip = ins + pc;                         \
-    goto* H[pc];                           \
+#define DISPATCH()                       \
+  do {                                   \
+    if (--left == 0) goto out_of_budget; \
+    goto * ip->handler;                  \
   } while (0)
-#define NEXT()     \
-  do {             \
-    ip = ins + pc; \
-    goto* H[pc];   \
-  } while (0)
+#define NEXT() goto * ip->handler
   std::int32_t load_addr = 0;   // operand of load_one (shared by the one-cell loads)
   std::int32_t store_addr = 0;  // operands of store_one (shared by the one-cell stores)
   Ref store_val = 0;
   if (budget == 0) goto out_of_budget;
-  ip = ins + pc;
-  goto* H[pc];
+  NEXT();
   {
   L_STEP_CHECK:
-    if (step_boundary(*code, pc)) {
+    if (step_boundary(*code, PC())) {
       SYNC();
       step_hit_ = true;
       LEAVE(status_);
     }
-    goto* kLabels[static_cast<std::size_t>(ip->op)];
+    // A fused instruction runs as its first part: the second may be a statement of its own.
+    goto* kLabels[static_cast<std::size_t>(unfused(ip->op))];
   L_CONST:
     SET(ip->a, static_cast<std::uint32_t>(ip->b));
-    ++pc;
+    ++ip;
     NEXT();
   L_MOV:
     CHECK1(ip->b);
     SET(ip->a, CELL(ip->b));
-    ++pc;
+    ++ip;
     NEXT();
   L_COPY:
     for (std::int32_t k = 0; k < ip->c; ++k) {
@@ -745,7 +750,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
         mark_dirty(~d);
       }
     }
-    ++pc;
+    ++ip;
     NEXT();
   L_STR_SET : {
     const std::int32_t dst = as_int(CELL(ip->a)), src = as_int(CELL(ip->b));
@@ -778,14 +783,14 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       }
       if (d < 0) mark_dirty(static_cast<std::uint32_t>(~d));
     }
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_STR_FITS:
     // The source text goes on beyond the target's length (its texts end at the first invalid
     // cell): the manual's string assignment does not cut it off.
     if (VALID(ip->a)) FAIL(krl::Err::StringTooLongRt, "the text does not fit the CHAR array");
-    ++pc;
+    ++ip;
     NEXT();
   L_INVALIDATE:
     for (std::int32_t k = 0; k < ip->b; ++k) {
@@ -797,7 +802,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
         mark_dirty(~d);
       }
     }
-    ++pc;
+    ++ip;
     NEXT();
   L_SIG_GET : {
     std::uint32_t v = 0;
@@ -807,19 +812,19 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       if (CELL(r)) v |= 1u << k;
     }
     SET(ip->a, v);
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_SIG_SET : {
     CHECK1(ip->b);
     const std::uint32_t v = CELL(ip->b);
     for (std::int32_t k = 0; k < ip->c; ++k) SET(ip->a >= 0 ? ip->a + k : ip->a - k, (v >> k) & 1u);
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_LEA:
     SET(ip->a, int_cell(ip->b >= 0 ? static_cast<std::int32_t>(f->fp) + ip->b : ip->b));
-    ++pc;
+    ++ip;
     NEXT();
   L_LOADA : {
     const std::int32_t addr = as_int(CELL(ip->b));
@@ -835,7 +840,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       S[ip->a + k] = *src;
       SV[ip->a + k] = *valid_at(a);
     }
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_STOREA : {
@@ -859,7 +864,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       *valid_at(a) = VALID(s);
       if (a < 0) mark_dirty(static_cast<std::uint32_t>(~a));
     }
-    ++pc;
+    ++ip;
     NEXT();
   }
   // The index c of an INDEX-like instruction, checked against dimension d (the declaration, or
@@ -878,7 +883,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     ELEMENT_STEP(idx, d);
     const auto off = static_cast<std::int32_t>(static_cast<std::uint32_t>(idx - 1) * d.stride);
     SET(ip->a, int_cell(ip->b >= 0 ? static_cast<std::int32_t>(f->fp) + ip->b + off : ip->b - off));
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_LOAD_CELL:
@@ -931,7 +936,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       TV[k] = store_valid;
       mark_dirty(k);
     }
-    ++pc;
+    ++ip;
     NEXT();
   }
   // One cell from the absolute address load_addr into operand a (LOADA of one cell, LOAD_CELL,
@@ -957,15 +962,14 @@ RunStatus Interpreter::run(std::uint64_t budget) {
            load_addr < 0 ? name_of(load_addr, *f) : std::string("a variable passed by reference"));
       LEAVE(status_);
     }
-    S[ip->a] = *src;
-    SV[ip->a] = 1;
-    ++pc;
+    SET_F(ip->a, *src);
+    ++ip;
     NEXT();
   }
   L_ADDR_ADD : {
     const std::int32_t addr = as_int(CELL(ip->b));
     SET(ip->a, int_cell(addr >= 0 ? addr + ip->c : addr - ip->c));
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_INDEX : {
@@ -973,7 +977,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     const std::int32_t addr = as_int(CELL(ip->b));
     const auto off = static_cast<std::int32_t>(static_cast<std::uint32_t>(idx - 1) * d.stride);
     SET(ip->a, int_cell(addr >= 0 ? addr + off : addr - off));
-    ++pc;
+    ++ip;
     NEXT();
   }
 
@@ -988,7 +992,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
            std::to_string(as_int(CELL(ip->b))) + sym + std::to_string(as_int(CELL(ip->c)))); \
     }                                                                                        \
     SET(ip->a, int_cell(r));                                                                 \
-    ++pc;                                                                                    \
+    ++ip;                                                                                    \
     NEXT();                                                                                  \
   }
     INT_ARITH(L_ADD_I, __builtin_add_overflow, " + ")
@@ -1004,7 +1008,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       FAIL(krl::Err::IntOverflow, "-2147483648 / -1");
     }
     SET(ip->a, int_cell(den == -1 ? -num : num / den));
-    ++pc;
+    ++ip;
     NEXT();
   }
   // The same with the literal c as an immediate (fold_literals in the compiler).
@@ -1017,7 +1021,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
            std::to_string(as_int(CELL(ip->b))) + sym + std::to_string(ip->c)); \
     }                                                                          \
     SET(ip->a, int_cell(r));                                                   \
-    ++pc;                                                                      \
+    ++ip;                                                                      \
     NEXT();                                                                    \
   }
     INT_ARITH_K(L_ADD_IK, __builtin_add_overflow, " + ")
@@ -1033,14 +1037,14 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       FAIL(krl::Err::IntOverflow, "-2147483648 / -1");
     }
     SET(ip->a, int_cell(den == -1 ? -num : num / den));
-    ++pc;
+    ++ip;
     NEXT();
   }
 #define REAL_ARITH_K(label, op)                                                              \
   label:                                                                                     \
   CHECK1(ip->b);                                                                             \
   SET(ip->a, real_cell(as_real(CELL(ip->b)) op as_real(static_cast<std::uint32_t>(ip->c)))); \
-  ++pc;                                                                                      \
+  ++ip;                                                                                      \
   NEXT();
     REAL_ARITH_K(L_ADD_RK, +)
     REAL_ARITH_K(L_SUB_RK, -)
@@ -1051,7 +1055,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     const float den = as_real(static_cast<std::uint32_t>(ip->c));
     if (den == 0.0f) FAIL(krl::Err::DivisionByZeroRt, "");
     SET(ip->a, real_cell(as_real(CELL(ip->b)) / den));
-    ++pc;
+    ++ip;
     NEXT();
   }
   // Frame-cell forms (compiler: frame_form): the operands index the frame directly.
@@ -1064,9 +1068,8 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       FAIL(krl::Err::IntOverflow,                                                \
            std::to_string(as_int(S[b_])) + sym + std::to_string(as_int(S[c_]))); \
     }                                                                            \
-    S[ip->a] = int_cell(r);                                                      \
-    SV[ip->a] = 1;                                                               \
-    ++pc;                                                                        \
+    SET_F(ip->a, int_cell(r));                                                   \
+    ++ip;                                                                        \
     NEXT();                                                                      \
   }
     INT_ARITH_F(L_ADD_IF, __builtin_add_overflow, " + ")
@@ -1081,9 +1084,8 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     if (builtin(as_int(S[b_]), ip->c, &r)) {                                                    \
       FAIL(krl::Err::IntOverflow, std::to_string(as_int(S[b_])) + sym + std::to_string(ip->c)); \
     }                                                                                           \
-    S[ip->a] = int_cell(r);                                                                     \
-    SV[ip->a] = 1;                                                                              \
-    ++pc;                                                                                       \
+    SET_F(ip->a, int_cell(r));                                                                  \
+    ++ip;                                                                                       \
     NEXT();                                                                                     \
   }
     INT_ARITH_KF(L_ADD_IKF, __builtin_add_overflow, " + ")
@@ -1094,22 +1096,20 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   label : {                                                    \
     const Ref b_ = ip->b, c_ = ip->c;                          \
     if (!(SV[b_] & SV[c_])) INVALID_OPERAND(SV[b_] ? c_ : b_); \
-    S[ip->a] = real_cell(as_real(S[b_]) op as_real(S[c_]));    \
-    SV[ip->a] = 1;                                             \
-    ++pc;                                                      \
+    SET_F(ip->a, real_cell(as_real(S[b_]) op as_real(S[c_]))); \
+    ++ip;                                                      \
     NEXT();                                                    \
   }
     REAL_ARITH_F(L_ADD_RF, +)
     REAL_ARITH_F(L_SUB_RF, -)
     REAL_ARITH_F(L_MUL_RF, *)
 #undef REAL_ARITH_F
-#define REAL_ARITH_KF(label, op)                                                           \
-  label : {                                                                                \
-    if (!SV[ip->b]) INVALID_OPERAND(ip->b);                                                \
-    S[ip->a] = real_cell(as_real(S[ip->b]) op as_real(static_cast<std::uint32_t>(ip->c))); \
-    SV[ip->a] = 1;                                                                         \
-    ++pc;                                                                                  \
-    NEXT();                                                                                \
+#define REAL_ARITH_KF(label, op)                                                              \
+  label : {                                                                                   \
+    if (!SV[ip->b]) INVALID_OPERAND(ip->b);                                                   \
+    SET_F(ip->a, real_cell(as_real(S[ip->b]) op as_real(static_cast<std::uint32_t>(ip->c)))); \
+    ++ip;                                                                                     \
+    NEXT();                                                                                   \
   }
     REAL_ARITH_KF(L_ADD_RKF, +)
     REAL_ARITH_KF(L_SUB_RKF, -)
@@ -1121,40 +1121,40 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       FAIL(krl::Err::IntOverflow, "-(-2147483648)");
     }
     SET(ip->a, 0u - CELL(ip->b));
-    ++pc;
+    ++ip;
     NEXT();
   L_ADD_R:
     CHECK2(ip->b, ip->c);
     SET(ip->a, real_cell(as_real(CELL(ip->b)) + as_real(CELL(ip->c))));
-    ++pc;
+    ++ip;
     NEXT();
   L_SUB_R:
     CHECK2(ip->b, ip->c);
     SET(ip->a, real_cell(as_real(CELL(ip->b)) - as_real(CELL(ip->c))));
-    ++pc;
+    ++ip;
     NEXT();
   L_MUL_R:
     CHECK2(ip->b, ip->c);
     SET(ip->a, real_cell(as_real(CELL(ip->b)) * as_real(CELL(ip->c))));
-    ++pc;
+    ++ip;
     NEXT();
   L_DIV_R : {
     CHECK2(ip->b, ip->c);
     const float den = as_real(CELL(ip->c));
     if (den == 0.0f) FAIL(krl::Err::DivisionByZeroRt, "");
     SET(ip->a, real_cell(as_real(CELL(ip->b)) / den));
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_NEG_R:
     CHECK1(ip->b);
     SET(ip->a, real_cell(-as_real(CELL(ip->b))));
-    ++pc;
+    ++ip;
     NEXT();
   L_I2R:
     CHECK1(ip->b);
     SET(ip->a, real_cell(static_cast<float>(as_int(CELL(ip->b)))));
-    ++pc;
+    ++ip;
     NEXT();
   L_R2I : {
     CHECK1(ip->b);
@@ -1163,7 +1163,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       FAIL(krl::Err::IntOverflow, std::to_string(as_real(CELL(ip->b))));
     }
     SET(ip->a, int_cell(static_cast<std::int32_t>(v)));
-    ++pc;
+    ++ip;
     NEXT();
   }
 
@@ -1175,7 +1175,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     CHECK2(ip->b, ip->c);                                                \
     const std::int32_t x = as_int(CELL(ip->b)), y = as_int(CELL(ip->c)); \
     SET(ip->a, (EXPR) ? 1u : 0u);                                        \
-    ++pc;                                                                \
+    ++ip;                                                                \
     NEXT();                                                              \
   }
 #define CMP_R(OPC, EXPR)                                            \
@@ -1183,7 +1183,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     CHECK2(ip->b, ip->c);                                           \
     const float x = as_real(CELL(ip->b)), y = as_real(CELL(ip->c)); \
     SET(ip->a, (EXPR) ? 1u : 0u);                                   \
-    ++pc;                                                           \
+    ++ip;                                                           \
     NEXT();                                                         \
   }
 #define CMP_I_X(C, E) CMP_I(C##_I, E)
@@ -1196,14 +1196,14 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   L_##OPC : {                                                            \
     CHECK2(ip->b, ip->c);                                                \
     const std::int32_t x = as_int(CELL(ip->b)), y = as_int(CELL(ip->c)); \
-    pc = (EXPR) ? pc + 1 : static_cast<std::uint32_t>(ip->a);            \
+    ip = (EXPR) ? ip + 1 : AT(ip->a);                                    \
     DISPATCH();                                                          \
   }
 #define JF_CMP_R(OPC, EXPR)                                         \
   L_##OPC : {                                                       \
     CHECK2(ip->b, ip->c);                                           \
     const float x = as_real(CELL(ip->b)), y = as_real(CELL(ip->c)); \
-    pc = (EXPR) ? pc + 1 : static_cast<std::uint32_t>(ip->a);       \
+    ip = (EXPR) ? ip + 1 : AT(ip->a);                               \
     DISPATCH();                                                     \
   }
 #define JF_CMP_I_X(C, E) JF_CMP_I(JF_##C##_I, E)
@@ -1212,32 +1212,31 @@ RunStatus Interpreter::run(std::uint64_t budget) {
 #define JF_CMP_R_X(C, E) JF_CMP_R(JF_##C##_R, E)
     KRL_COMPARISONS(JF_CMP_R_X)
 #undef JF_CMP_R_X
-#define JF_CMP_IK(OPC, EXPR)                                  \
-  L_##OPC : {                                                 \
-    CHECK1(ip->b);                                            \
-    const std::int32_t x = as_int(CELL(ip->b)), y = ip->c;    \
-    pc = (EXPR) ? pc + 1 : static_cast<std::uint32_t>(ip->a); \
-    DISPATCH();                                               \
+#define JF_CMP_IK(OPC, EXPR)                               \
+  L_##OPC : {                                              \
+    CHECK1(ip->b);                                         \
+    const std::int32_t x = as_int(CELL(ip->b)), y = ip->c; \
+    ip = (EXPR) ? ip + 1 : AT(ip->a);                      \
+    DISPATCH();                                            \
   }
 #define JF_CMP_IK_X(C, E) JF_CMP_IK(JF_##C##_IK, E)
     KRL_COMPARISONS(JF_CMP_IK_X)
 #undef JF_CMP_IK_X
-#define JF_CMP_IKF(OPC, EXPR)                                 \
-  L_##OPC : {                                                 \
-    if (!SV[ip->b]) INVALID_OPERAND(ip->b);                   \
-    const std::int32_t x = as_int(S[ip->b]), y = ip->c;       \
-    pc = (EXPR) ? pc + 1 : static_cast<std::uint32_t>(ip->a); \
-    DISPATCH();                                               \
+#define JF_CMP_IKF(OPC, EXPR)                           \
+  L_##OPC : {                                           \
+    if (!SV[ip->b]) INVALID_OPERAND(ip->b);             \
+    const std::int32_t x = as_int(S[ip->b]), y = ip->c; \
+    ip = (EXPR) ? ip + 1 : AT(ip->a);                   \
+    DISPATCH();                                         \
   }
 #define JF_CMP_IKF_X(C, E) JF_CMP_IKF(JF_##C##_IKF, E)
     KRL_COMPARISONS(JF_CMP_IKF_X)
 #undef JF_CMP_IKF_X
 #undef JF_CMP_IKF
     // Fused loop steps (compiler: fuse_loop_steps): the add, then the next instruction's test.
-    // While stepping the two run apart (the test may be a statement of its own).
-#define ADD_JF(OPC, PLAIN, RHS, EXPR)                                          \
+    // While stepping the two run apart (L_STEP_CHECK runs the add alone).
+#define ADD_JF(OPC, RHS, EXPR)                                                 \
   L_##OPC : {                                                                  \
-    if (stepping) goto L_##PLAIN;                                              \
     const Ref b_ = ip->b;                                                      \
     if (!(SV[b_] & RHS##_VALID)) INVALID_OPERAND(SV[b_] ? RHS##_REF : b_);     \
     std::int32_t r;                                                            \
@@ -1245,11 +1244,10 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       FAIL(krl::Err::IntOverflow,                                              \
            std::to_string(as_int(S[b_])) + " + " + std::to_string(RHS##_VAL)); \
     }                                                                          \
-    S[ip->a] = int_cell(r);                                                    \
-    SV[ip->a] = 1;                                                             \
-    const Instr* t_ = ip + 1;                                                  \
+    SET_F(ip->a, int_cell(r));                                                 \
+    const ThreadedInstr* t_ = ip + 1;                                          \
     const std::int32_t x = r, y = t_->c;                                       \
-    pc = (EXPR) ? pc + 2 : static_cast<std::uint32_t>(t_->a);                  \
+    ip = (EXPR) ? ip + 2 : AT(t_->a);                                          \
     DISPATCH();                                                                \
   }
 #define REG_VALID SV[ip->c]
@@ -1258,9 +1256,9 @@ RunStatus Interpreter::run(std::uint64_t budget) {
 #define IMM_VALID 1
 #define IMM_REF b_
 #define IMM_VAL ip->c
-#define ADD_JF_BOTH(CMP, EXPR)                  \
-  ADD_JF(ADD_JF_##CMP##_IKF, ADD_IF, REG, EXPR) \
-  ADD_JF(ADDK_JF_##CMP##_IKF, ADD_IKF, IMM, EXPR)
+#define ADD_JF_BOTH(CMP, EXPR)          \
+  ADD_JF(ADD_JF_##CMP##_IKF, REG, EXPR) \
+  ADD_JF(ADDK_JF_##CMP##_IKF, IMM, EXPR)
     KRL_COMPARISONS(ADD_JF_BOTH)
 #undef ADD_JF_BOTH
 #undef KRL_COMPARISONS
@@ -1280,60 +1278,60 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   L_NOT:
     CHECK1(ip->b);
     SET(ip->a, CELL(ip->b) ? 0u : 1u);
-    ++pc;
+    ++ip;
     NEXT();
   L_AND:
     CHECK2(ip->b, ip->c);
     SET(ip->a, (CELL(ip->b) && CELL(ip->c)) ? 1u : 0u);
-    ++pc;
+    ++ip;
     NEXT();
   L_OR:
     CHECK2(ip->b, ip->c);
     SET(ip->a, (CELL(ip->b) || CELL(ip->c)) ? 1u : 0u);
-    ++pc;
+    ++ip;
     NEXT();
   L_EXOR:
     CHECK2(ip->b, ip->c);
     SET(ip->a, ((CELL(ip->b) != 0) != (CELL(ip->c) != 0)) ? 1u : 0u);
-    ++pc;
+    ++ip;
     NEXT();
   L_B_NOT:
     CHECK1(ip->b);
     SET(ip->a, ~CELL(ip->b));  // two's complement: ~x == -(x+1)
-    ++pc;
+    ++ip;
     NEXT();
   L_B_AND:
     CHECK2(ip->b, ip->c);
     SET(ip->a, CELL(ip->b) & CELL(ip->c));
-    ++pc;
+    ++ip;
     NEXT();
   L_B_OR:
     CHECK2(ip->b, ip->c);
     SET(ip->a, CELL(ip->b) | CELL(ip->c));
-    ++pc;
+    ++ip;
     NEXT();
   L_B_EXOR:
     CHECK2(ip->b, ip->c);
     SET(ip->a, CELL(ip->b) ^ CELL(ip->c));
-    ++pc;
+    ++ip;
     NEXT();
 
   L_JMP:
-    pc = static_cast<std::uint32_t>(ip->a);
+    ip = AT(ip->a);
     DISPATCH();
   L_JT:
     CHECK1(ip->b);
-    pc = CELL(ip->b) ? static_cast<std::uint32_t>(ip->a) : pc + 1;
+    ip = CELL(ip->b) ? AT(ip->a) : ip + 1;
     DISPATCH();
   L_JF:
     CHECK1(ip->b);
-    pc = CELL(ip->b) ? pc + 1 : static_cast<std::uint32_t>(ip->a);
+    ip = CELL(ip->b) ? ip + 1 : AT(ip->a);
     DISPATCH();
   L_FOR_CHECK : {
     CHECK2(ip->b, ip->c);
     const std::int32_t v = as_int(CELL(ip->b)), end = as_int(CELL(ip->c));
     const bool done = ip->d >= 0 ? v > end : v < end;
-    pc = done ? static_cast<std::uint32_t>(ip->a) : pc + 1;
+    ip = done ? AT(ip->a) : ip + 1;
     DISPATCH();
   }
   L_FOR_NEXT : {
@@ -1349,7 +1347,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     }
     SET(ip->b, int_cell(v));
     const bool done = step >= 0 ? v > end : v < end;
-    pc = done ? pc + 1 : static_cast<std::uint32_t>(ip->a);
+    ip = done ? ip + 1 : AT(ip->a);
     DISPATCH();
   }
   L_FOR_NEXT_F : {
@@ -1362,7 +1360,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     }
     S[ip->b] = int_cell(v);
     const bool done = step >= 0 ? v > end : v < end;
-    pc = done ? pc + 1 : static_cast<std::uint32_t>(ip->a);
+    ip = done ? ip + 1 : AT(ip->a);
     DISPATCH();
   }
   // A local array: the element is a frame cell (index checked against its declaration). One
@@ -1379,9 +1377,8 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   L_LOAD_CELL_F : {
     LOCAL_ELEMENT(e);
     if (!SV[e]) INVALID_OPERAND(e);
-    S[ip->a] = S[e];
-    SV[ip->a] = 1;
-    ++pc;
+    SET_F(ip->a, S[e]);
+    ++ip;
     NEXT();
   }
   L_STORE_CELL_F : {
@@ -1389,21 +1386,21 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     if (!SV[ip->a]) INVALID_OPERAND(ip->a);
     S[e] = S[ip->a];
     SV[e] = 1;
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_STORE_CELL_KF : {
     LOCAL_ELEMENT(e);
     S[e] = static_cast<std::uint32_t>(ip->a);
     SV[e] = 1;
-    ++pc;
+    ++ip;
     NEXT();
   }
 #undef LOCAL_ELEMENT
 #undef ELEMENT_STEP
   L_CALL : {
     if (frames_.size() >= kMaxDepth) FAIL(krl::Err::StackOverflow, "");
-    f->pc = pc + 1;
+    f->pc = PC() + 1;
     const std::uint32_t fp = f->fp + static_cast<std::uint32_t>(ip->b);
     const Code& callee = img_.codes[static_cast<std::size_t>(ip->a)];
     const std::uint32_t locals = callee.frame_cells - callee.param_cells;
@@ -1424,13 +1421,13 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   L_DIGIN_READ:
     SYNC();
     if (!digin_read(ip->a, ip->b)) LEAVE(status_);
-    ++pc;
+    ++ip;
     NEXT();
   L_CALL_HOST : {
     SYNC();
     if (!host_call(ip->a, &S[ip->b], ip->d, &S[ip->c], &SV[ip->c])) LEAVE(status_);
     RELOAD();  // writes may have touched cells; frames are unchanged
-    ++pc;
+    ++ip;
     DISPATCH();
   }
   L_CALL_BUILTIN : {
@@ -1439,7 +1436,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
                      &SV[ip->c])) {
       LEAVE(status_);
     }
-    ++pc;
+    ++ip;
     DISPATCH();
   }
   L_RET_VAL:
@@ -1508,7 +1505,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   L_WAIT_FOR:
     CHECK1(ip->b);
     if (CELL(ip->b)) {
-      ++pc;
+      ++ip;
       NEXT();
     }
     wait_text_ = ip->c;
@@ -1516,20 +1513,20 @@ RunStatus Interpreter::run(std::uint64_t budget) {
         ip->c > 0 && img_.wait_texts[static_cast<std::size_t>(ip->c - 1)].has_index && VALID(ip->d)
             ? as_int(CELL(ip->d))
             : 0;
-    pc = static_cast<std::uint32_t>(ip->a);
+    ip = AT(ip->a);
     SYNC();
     LEAVE(status_ = RunStatus::WaitFor);
   L_WAIT_SEC : {
     CHECK1(ip->a);
     const double sec = as_real(CELL(ip->a));
-    ++pc;
+    ++ip;
     if (sec <= 0.0) NEXT();
     wait_end_ = clock_.now() + static_cast<system::RobotTimeNs>(std::llround(sec * 1e9));
     SYNC();
     LEAVE(status_ = RunStatus::WaitSec);
   }
   L_HALT:
-    ++pc;
+    ++ip;
     SYNC();
     LEAVE(status_ = RunStatus::Halted);
   L_ADV_STOP_IF : {
@@ -1537,7 +1534,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     const std::uint32_t* flag = cell_at(addr);
     const std::uint8_t* fv = valid_at(addr);
     if (flag != nullptr && fv != nullptr && *fv != 0 && *flag == 0) {
-      ++pc;
+      ++ip;
       NEXT();
     }
     goto adv_stop;
@@ -1551,7 +1548,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       if (r == RobotHooks::Result::kWait) LEAVE(status_ = RunStatus::Motion);
       if (r == RobotHooks::Result::kError) LEAVE(status_);
     }
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_MOVE : {
@@ -1565,7 +1562,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
                      op.has_ca ? span(ip->d) : CellSpan{});
     if (r == RobotHooks::Result::kWait) LEAVE(status_ = RunStatus::Motion);
     if (r == RobotHooks::Result::kError) LEAVE(status_);
-    ++pc;
+    ++ip;
     DISPATCH();
   }
   L_OUT_C : {
@@ -1575,7 +1572,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     const RobotHooks::Result r = hooks_->out_c(*this, as_int(CELL(ip->a)), CELL(ip->b) != 0);
     if (r == RobotHooks::Result::kWait) LEAVE(status_ = RunStatus::Motion);
     if (r == RobotHooks::Result::kError) LEAVE(status_);
-    ++pc;
+    ++ip;
     DISPATCH();
   }
   L_INT_DECL : {
@@ -1598,7 +1595,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     slot.decl = ip->a;
     slot.level = frames_.size();
     if (!d.global && slot.level < 32) local_int_levels_ |= 1u << slot.level;
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_INT_CTL : {
@@ -1649,7 +1646,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       TV = statics_valid_.data();
       RELOAD();
     }
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_BRAKE : {
@@ -1662,7 +1659,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       if (r == RobotHooks::Result::kWait) LEAVE(status_ = RunStatus::Motion);
       if (r == RobotHooks::Result::kError) LEAVE(status_);
     }
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_ADV_SET : {
@@ -1673,7 +1670,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       if (r == RobotHooks::Result::kWait) LEAVE(status_ = RunStatus::Motion);
       if (r == RobotHooks::Result::kError) LEAVE(status_);
     }
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_RESUME : {
@@ -1696,15 +1693,15 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     if (flag >= 1 && flag <= static_cast<std::int32_t>(cyc_.size())) {
       cyc_[static_cast<std::size_t>(flag - 1)] = ce.code;
     }
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_CYC_ASSIGN : {
     const auto key = static_cast<std::uint32_t>(ip->a);
     if (digin_channel(key) != 0) {
       SYNC();
-      if (!digin_assign(*ip)) LEAVE(status_);
-      ++pc;
+      if (!digin_assign(code->instrs[PC()])) LEAVE(status_);
+      ++ip;
       NEXT();
     }
     std::erase_if(cyclic_, [&](const CyclicSlot& c) { return c.key == key; });
@@ -1721,7 +1718,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       cyclic_.back().delay_s = ca.delay_s;
       cyclic_.back().forecast = ca.anout && ca.delay_s < 0 && code_reads(ca.code, "$VEL_ACT");
     }
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_CLAMP_R : {
@@ -1731,7 +1728,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     if (v < lo) v = lo;
     if (v > hi) v = hi;
     SET(ip->a, real_cell(v));
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_CLIP_R : {
@@ -1746,7 +1743,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       if (v > 1.0f) *c = real_cell(1.0f);
       if (v < -1.0f) *c = real_cell(-1.0f);
     }
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_PULSE : {
@@ -1769,7 +1766,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     if (len < 0.1) len = static_cast<double>(secs);
     pulses_.push_back(Pulse{
         addr, level, clock_.now() + static_cast<system::RobotTimeNs>(std::llround(len * 1e9))});
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_TRIGGER : {
@@ -1783,7 +1780,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
           hooks_->trigger_path(*this, ip->a, static_cast<double>(as_real(CELL(ip->b))),
                                static_cast<double>(as_real(CELL(ip->c))));
       if (r == RobotHooks::Result::kError) LEAVE(status_);
-      ++pc;
+      ++ip;
       NEXT();
     }
     const std::int32_t dist = as_int(CELL(ip->b));
@@ -1791,13 +1788,13 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     const RobotHooks::Result r =
         hooks_->trigger(*this, ip->a, dist, static_cast<double>(as_real(CELL(ip->c))));
     if (r == RobotHooks::Result::kError) LEAVE(status_);
-    ++pc;
+    ++ip;
     NEXT();
   }
   L_CONFIRM:
     CHECK1(ip->a);
     if (window_ != nullptr) window_->confirm(as_int(CELL(ip->a)));
-    ++pc;
+    ++ip;
     NEXT();
   L_UNSUPPORTED : {
     const auto k = static_cast<std::size_t>(ip->a);
@@ -1806,15 +1803,18 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   }
 out_of_budget:
   SYNC();
-  executed_ += n;
+  executed_ += budget - left;
   return status_;
 #undef LEAVE
 #undef DISPATCH
 #undef NEXT
+#undef PC
+#undef AT
 #undef CELL
 #undef SEL
 #undef VALID
 #undef SET
+#undef SET_F
 #undef SYNC
 #undef RELOAD
 #undef INVALID_OPERAND

@@ -419,12 +419,20 @@ class Interpreter {
   };
   /// `forecast`: this cycle's value was computed from the velocity forecast (DELAY < 0).
   void apply_anout_delay(CyclicSlot& c, bool forecast);
-  /// run(): the handler address of every instruction (labels[op]), per code (index: the code),
-  /// built on first use for all codes; one set for #GO and one for the stepping modes.
-  void* const* const* threaded(void* const* labels, bool stepping);
+  /// run()'s copy of an instruction with its handler's address in front (direct threading):
+  /// a dispatch is one load through the instruction pointer. The operands are Instr's.
+  struct ThreadedInstr {
+    void* handler;
+    std::int32_t a, b, c, d;
+    Op op;
+    std::uint16_t flags;
+  };
+  /// The threaded copy of every code (labels[op] per instruction; index: the code), built on
+  /// first use for all codes; one set for #GO and one for the stepping modes.
+  const ThreadedInstr* const* threaded(void* const* labels, bool stepping);
   struct Threaded {
-    std::vector<void*> handlers;
-    std::vector<void* const*> code;
+    std::vector<ThreadedInstr> instrs;
+    std::vector<const ThreadedInstr*> code;
   };
   std::array<Threaded, 2> threaded_;
   std::vector<CyclicSlot> cyclic_;
