@@ -562,7 +562,7 @@ std::vector<FramePos> Interpreter::call_stack() const {
   return out;
 }
 
-const Interpreter::ThreadedInstr* const* Interpreter::threaded(void* const* labels, bool stepping) {
+const Interpreter::ThreadedCode* Interpreter::threaded(void* const* labels, bool stepping) {
   Threaded& t = threaded_[stepping ? 1 : 0];
   if (t.code.size() != img_.codes.size()) {
     // Every code at once in one array, each code's part found by its start.
@@ -576,11 +576,13 @@ const Interpreter::ThreadedInstr* const* Interpreter::threaded(void* const* labe
                                          in.d, in.op, in.flags});
       }
     }
-    t.code.assign(img_.codes.size(), nullptr);
+    t.code.clear();
+    t.code.reserve(img_.codes.size());
     std::size_t at = 0;
-    for (std::size_t k = 0; k < img_.codes.size(); ++k) {
-      t.code[k] = t.instrs.data() + at;
-      at += img_.codes[k].instrs.size();
+    for (const Code& c : img_.codes) {
+      t.code.push_back(ThreadedCode{t.instrs.data() + at, c.dims.data(), c.param_cells,
+                                    c.frame_cells, c.frame_cells - c.param_cells <= kFrameSlack});
+      at += c.instrs.size();
     }
   }
   return t.code.data();
@@ -630,10 +632,9 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   void* const* const labels = stepping ? kStepLabels : kLabels;
 
   Frame* f = &frames_.back();
-  const Code* code = &img_.codes[static_cast<std::size_t>(f->code)];
-  const DimInfo* dims = code->dims.data();
-  const ThreadedInstr* const* const tcode = threaded(labels, stepping);
-  const ThreadedInstr* B = tcode[f->code];  // the current code's first instruction
+  const ThreadedCode* const tcode = threaded(labels, stepping);
+  const DimInfo* dims = tcode[f->code].dims;
+  const ThreadedInstr* B = tcode[f->code].start;  // the current code's first instruction
   const ThreadedInstr* ip = B + f->pc;
   std::uint32_t* S = stack_.data() + f->fp;
   std::uint8_t* SV = stack_valid_.data() + f->fp;
@@ -668,15 +669,15 @@ RunStatus Interpreter::run(std::uint64_t budget) {
 #define PC() static_cast<std::uint32_t>(ip - B)
 #define AT(target) (B + (target))  // the instruction at index target of the current code
 #define SYNC() (f->pc = PC())
-#define RELOAD()                                           \
-  do {                                                     \
-    f = &frames_.back();                                   \
-    code = &img_.codes[static_cast<std::size_t>(f->code)]; \
-    dims = code->dims.data();                              \
-    B = tcode[f->code];                                    \
-    ip = B + f->pc;                                        \
-    S = stack_.data() + f->fp;                             \
-    SV = stack_valid_.data() + f->fp;                      \
+#define CODE() img_.codes[static_cast<std::size_t>(f->code)]
+#define RELOAD()                      \
+  do {                                \
+    f = &frames_.back();              \
+    dims = tcode[f->code].dims;       \
+    B = tcode[f->code].start;         \
+    ip = B + f->pc;                   \
+    S = stack_.data() + f->fp;        \
+    SV = stack_valid_.data() + f->fp; \
   } while (0)
 #define INVALID_OPERAND(r)                          \
   do {                                              \
@@ -721,7 +722,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   NEXT();
   {
   L_STEP_CHECK:
-    if (step_boundary(*code, PC())) {
+    if (step_boundary(CODE(), PC())) {
       SYNC();
       step_hit_ = true;
       LEAVE(status_);
@@ -1401,18 +1402,23 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   L_CALL : {
     if (frames_.size() >= kMaxDepth) FAIL(krl::Err::StackOverflow, "");
     f->pc = PC() + 1;
-    const std::uint32_t fp = f->fp + static_cast<std::uint32_t>(ip->b);
-    const Code& callee = img_.codes[static_cast<std::size_t>(ip->a)];
-    const std::uint32_t locals = callee.frame_cells - callee.param_cells;
-    if (locals <= kFrameSlack && fp + callee.frame_cells + kFrameSlack <= stack_.size() &&
-        frames_.size() < frames_.capacity()) {
-      // The common small function: its locals invalid in one store (see push_frame).
+    const std::int32_t callee = ip->a;
+    const Ref base = ip->b;  // the callee's frame starts at this cell of the caller's
+    const std::uint32_t fp = f->fp + static_cast<std::uint32_t>(base);
+    const ThreadedCode& tc = tcode[callee];
+    if (tc.small_locals && fp + tc.frame_cells + kFrameSlack <= stack_.size()) {
+      // The common small function: its locals invalid in one store (see push_frame), the
+      // stack unmoved, so the callee's cells are the caller's from base on.
       constexpr std::uint64_t kZero = 0;
-      std::memcpy(stack_valid_.data() + fp + callee.param_cells, &kZero, sizeof kZero);
-      frames_.push_back(Frame{ip->a, 0, fp, ip->c});
-    } else {
-      push_frame(ip->a, fp, ip->c);
+      std::memcpy(SV + base + tc.param_cells, &kZero, sizeof kZero);
+      f = frames_.push_back(Frame{callee, 0, fp, ip->c});
+      S += base;
+      SV += base;
+      dims = tc.dims;
+      B = ip = tc.start;
+      DISPATCH();
     }
+    push_frame(callee, fp, ip->c);
     T = statics_.data();
     TV = statics_valid_.data();
     RELOAD();
@@ -1439,37 +1445,55 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     ++ip;
     DISPATCH();
   }
+  // A function's result: b cells from a into the caller's frame at ret_dst.
+#define COPY_RESULT(dst, dv)                              \
+  do {                                                    \
+    if (ip->b == 1) {                                     \
+      (dst)[0] = CELL(ip->a);                             \
+      (dv)[0] = VALID(ip->a);                             \
+    } else {                                              \
+      for (std::int32_t k = 0; k < ip->b; ++k) {          \
+        const Ref s = ip->a >= 0 ? ip->a + k : ip->a - k; \
+        (dst)[k] = CELL(s);                               \
+        (dv)[k] = VALID(s);                               \
+      }                                                   \
+    }                                                     \
+  } while (0)
+  // The common return of a subprogram or function: no interrupt routine, no interrupt declared
+  // at this level, not a condition's evaluation, not the program's END. The caller's frame is
+  // the one below; its code's cells and instructions are taken from it directly.
+#define PLAIN_RETURN()                                                                             \
+  ((f->int_prio | static_cast<std::uint8_t>(f->braked)) == 0 && !in_eval_ && frames_.size() > 1 && \
+   ((local_int_levels_ >> frames_.size()) & 1u) == 0)
+#define INTO_CALLER()                 \
+  do {                                \
+    frames_.pop_back();               \
+    --f;                              \
+    S = stack_.data() + f->fp;        \
+    SV = stack_valid_.data() + f->fp; \
+    dims = tcode[f->code].dims;       \
+    B = tcode[f->code].start;         \
+    ip = B + f->pc;                   \
+  } while (0)
   L_RET_VAL:
     if (ip->c != 0) CHECK1(ip->a);  // a scalar result: an invalid value is an error at RETURN
+    if (PLAIN_RETURN()) {
+      const std::uint32_t at = (f - 1)->fp + static_cast<std::uint32_t>(f->ret_dst);
+      COPY_RESULT(stack_.data() + at, stack_valid_.data() + at);
+      INTO_CALLER();
+      DISPATCH();
+    }
     goto ret;
   L_RET:
+    if (PLAIN_RETURN()) {
+      INTO_CALLER();
+      DISPATCH();
+    }
   ret : {
     if (frames_.size() == 1) {
       // END of the program: the first frame stays for the dump of its variables.
       SYNC();
       LEAVE(status_ = RunStatus::Ended);
-    }
-    if ((f->int_prio | static_cast<std::uint8_t>(f->braked)) == 0 && !in_eval_ &&
-        ((local_int_levels_ >> frames_.size()) & 1u) == 0) {
-      // The common return of a subprogram or function (no interrupt routine, no interrupt
-      // declared at this level, not a condition's evaluation).
-      const std::uint32_t dst_at = static_cast<std::uint32_t>(f->ret_dst);
-      frames_.pop_back();
-      if (ip->op == Op::RET_VAL) {
-        const std::uint32_t at = frames_.back().fp + dst_at;
-        if (ip->b == 1) {
-          stack_[at] = CELL(ip->a);
-          stack_valid_[at] = VALID(ip->a);
-        } else {
-          for (std::int32_t k = 0; k < ip->b; ++k) {
-            const Ref s = ip->a >= 0 ? ip->a + k : ip->a - k;
-            stack_[at + static_cast<std::uint32_t>(k)] = CELL(s);
-            stack_valid_[at + static_cast<std::uint32_t>(k)] = VALID(s);
-          }
-        }
-      }
-      RELOAD();
-      DISPATCH();
     }
     const Frame done = *f;
     if ((local_int_levels_ >> frames_.size()) & 1u) drop_interrupts_of_level(frames_.size());
@@ -1478,13 +1502,8 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     if (done.int_prio != 0 && !int_running_.empty()) int_running_.pop_back();
     if (done.braked && hooks_ != nullptr) hooks_->brake_release(*this);
     if (ip->op == Op::RET_VAL) {
-      std::uint32_t* dst = stack_.data() + caller.fp + static_cast<std::uint32_t>(done.ret_dst);
-      std::uint8_t* dv = stack_valid_.data() + caller.fp + static_cast<std::uint32_t>(done.ret_dst);
-      for (std::int32_t k = 0; k < ip->b; ++k) {
-        const Ref s = ip->a >= 0 ? ip->a + k : ip->a - k;
-        dst[k] = CELL(s);
-        dv[k] = VALID(s);
-      }
+      const std::uint32_t at = caller.fp + static_cast<std::uint32_t>(done.ret_dst);
+      COPY_RESULT(stack_.data() + at, stack_valid_.data() + at);
     }
     RELOAD();
     if (in_eval_ && frames_.size() == stop_depth_) {
@@ -1501,7 +1520,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     DISPATCH();
   }
   L_NO_RETURN:
-    FAIL(krl::Err::FunctionWithoutReturn, code->name);
+    FAIL(krl::Err::FunctionWithoutReturn, CODE().name);
   L_WAIT_FOR:
     CHECK1(ip->b);
     if (CELL(ip->b)) {
@@ -1700,7 +1719,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     const auto key = static_cast<std::uint32_t>(ip->a);
     if (digin_channel(key) != 0) {
       SYNC();
-      if (!digin_assign(code->instrs[PC()])) LEAVE(status_);
+      if (!digin_assign(CODE().instrs[PC()])) LEAVE(status_);
       ++ip;
       NEXT();
     }
@@ -1816,6 +1835,10 @@ out_of_budget:
 #undef SET
 #undef SET_F
 #undef SYNC
+#undef CODE
+#undef COPY_RESULT
+#undef PLAIN_RETURN
+#undef INTO_CALLER
 #undef RELOAD
 #undef INVALID_OPERAND
 #undef CHECK1

@@ -375,9 +375,12 @@ class Interpreter {
     void reserve(std::size_t k) {
       if (v_.size() < k) v_.resize(k);
     }
-    void push_back(const Frame& f) {
+    /// The new top frame.
+    Frame* push_back(const Frame& f) {
       if (n_ == v_.size()) v_.resize(n_ == 0 ? 16 : 2 * n_);
-      v_[n_++] = f;
+      Frame* top = v_.data() + n_++;
+      *top = f;
+      return top;
     }
     void pop_back() { --n_; }
     void clear() { n_ = 0; }
@@ -427,12 +430,20 @@ class Interpreter {
     Op op;
     std::uint16_t flags;
   };
+  /// What run() needs of a code when it calls it or returns into it.
+  struct ThreadedCode {
+    const ThreadedInstr* start;  ///< the threaded copy of its first instruction
+    const DimInfo* dims;
+    std::uint32_t param_cells;
+    std::uint32_t frame_cells;
+    bool small_locals;  ///< at most kFrameSlack locals: invalidated by one 8-byte store
+  };
   /// The threaded copy of every code (labels[op] per instruction; index: the code), built on
   /// first use for all codes; one set for #GO and one for the stepping modes.
-  const ThreadedInstr* const* threaded(void* const* labels, bool stepping);
+  const ThreadedCode* threaded(void* const* labels, bool stepping);
   struct Threaded {
     std::vector<ThreadedInstr> instrs;
-    std::vector<const ThreadedInstr*> code;
+    std::vector<ThreadedCode> code;
   };
   std::array<Threaded, 2> threaded_;
   std::vector<CyclicSlot> cyclic_;
