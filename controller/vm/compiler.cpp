@@ -2496,6 +2496,9 @@ void frame_form(Instr& in) {
     case Op::FOR_NEXT:
       f = b && c && in.d >= 0 ? Op::FOR_NEXT_F : f;
       break;
+    case Op::RET_VAL:
+      f = a && in.b == 1 && in.c == 1 ? Op::RET_VAL1_F : f;
+      break;
     case Op::STORE_CELL:
       f = a && b && c ? Op::STORE_CELL_F : f;
       break;

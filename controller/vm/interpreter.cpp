@@ -1484,6 +1484,16 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       DISPATCH();
     }
     goto ret;
+  L_RET_VAL1_F:
+    if (!SV[ip->a]) INVALID_OPERAND(ip->a);
+    if (PLAIN_RETURN()) {
+      const std::uint32_t at = (f - 1)->fp + static_cast<std::uint32_t>(f->ret_dst);
+      stack_[at] = S[ip->a];
+      stack_valid_[at] = 1;
+      INTO_CALLER();
+      DISPATCH();
+    }
+    goto ret;
   L_RET:
     if (PLAIN_RETURN()) {
       INTO_CALLER();
@@ -1501,7 +1511,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     Frame& caller = frames_.back();
     if (done.int_prio != 0 && !int_running_.empty()) int_running_.pop_back();
     if (done.braked && hooks_ != nullptr) hooks_->brake_release(*this);
-    if (ip->op == Op::RET_VAL) {
+    if (ip->op != Op::RET) {  // RET_VAL, RET_VAL1_F
       const std::uint32_t at = caller.fp + static_cast<std::uint32_t>(done.ret_dst);
       COPY_RESULT(stack_.data() + at, stack_valid_.data() + at);
     }
