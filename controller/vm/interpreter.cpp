@@ -570,15 +570,21 @@ const Interpreter::ThreadedCode* Interpreter::threaded(void* const* labels, bool
     for (const Code& c : img_.codes) total += c.instrs.size();
     t.instrs.clear();
     t.instrs.reserve(total);
+    std::size_t at = 0;  // the first instruction of code c
     for (const Code& c : img_.codes) {
       for (const Instr& in : c.instrs) {
-        t.instrs.push_back(ThreadedInstr{labels[static_cast<std::size_t>(in.op)], in.a, in.b, in.c,
+        // A jump target (format J) becomes relative to its instruction: run() jumps without the
+        // code's start.
+        const std::int32_t here = static_cast<std::int32_t>(t.instrs.size() - at);
+        const std::int32_t a = op_info(in.op).format[0] == 'J' ? in.a - here : in.a;
+        t.instrs.push_back(ThreadedInstr{labels[static_cast<std::size_t>(in.op)], a, in.b, in.c,
                                          in.d, in.op, in.flags});
       }
+      at += c.instrs.size();
     }
     t.code.clear();
     t.code.reserve(img_.codes.size());
-    std::size_t at = 0;
+    at = 0;
     for (const Code& c : img_.codes) {
       t.code.push_back(ThreadedCode{t.instrs.data() + at, c.dims.data(), c.param_cells,
                                     c.frame_cells, c.frame_cells - c.param_cells <= kFrameSlack});
@@ -667,7 +673,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     SV[r_] = 1;         \
   } while (0)
 #define PC() static_cast<std::uint32_t>(ip - B)
-#define AT(target) (B + (target))  // the instruction at index target of the current code
+#define TARGET(p) ((p) + (p)->a)  // the jump target of instruction p (a is relative)
 #define SYNC() (f->pc = PC())
 #define CODE() img_.codes[static_cast<std::size_t>(f->code)]
 #define RELOAD()                      \
@@ -1197,14 +1203,14 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   L_##OPC : {                                                            \
     CHECK2(ip->b, ip->c);                                                \
     const std::int32_t x = as_int(CELL(ip->b)), y = as_int(CELL(ip->c)); \
-    ip = (EXPR) ? ip + 1 : AT(ip->a);                                    \
+    ip = (EXPR) ? ip + 1 : TARGET(ip);                                   \
     DISPATCH();                                                          \
   }
 #define JF_CMP_R(OPC, EXPR)                                         \
   L_##OPC : {                                                       \
     CHECK2(ip->b, ip->c);                                           \
     const float x = as_real(CELL(ip->b)), y = as_real(CELL(ip->c)); \
-    ip = (EXPR) ? ip + 1 : AT(ip->a);                               \
+    ip = (EXPR) ? ip + 1 : TARGET(ip);                              \
     DISPATCH();                                                     \
   }
 #define JF_CMP_I_X(C, E) JF_CMP_I(JF_##C##_I, E)
@@ -1217,7 +1223,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   L_##OPC : {                                              \
     CHECK1(ip->b);                                         \
     const std::int32_t x = as_int(CELL(ip->b)), y = ip->c; \
-    ip = (EXPR) ? ip + 1 : AT(ip->a);                      \
+    ip = (EXPR) ? ip + 1 : TARGET(ip);                     \
     DISPATCH();                                            \
   }
 #define JF_CMP_IK_X(C, E) JF_CMP_IK(JF_##C##_IK, E)
@@ -1227,7 +1233,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   L_##OPC : {                                           \
     if (!SV[ip->b]) INVALID_OPERAND(ip->b);             \
     const std::int32_t x = as_int(S[ip->b]), y = ip->c; \
-    ip = (EXPR) ? ip + 1 : AT(ip->a);                   \
+    ip = (EXPR) ? ip + 1 : TARGET(ip);                  \
     DISPATCH();                                         \
   }
 #define JF_CMP_IKF_X(C, E) JF_CMP_IKF(JF_##C##_IKF, E)
@@ -1248,7 +1254,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     SET_F(ip->a, int_cell(r));                                                 \
     const ThreadedInstr* t_ = ip + 1;                                          \
     const std::int32_t x = r, y = t_->c;                                       \
-    ip = (EXPR) ? ip + 2 : AT(t_->a);                                          \
+    ip = (EXPR) ? ip + 2 : TARGET(t_);                                         \
     DISPATCH();                                                                \
   }
 #define REG_VALID SV[ip->c]
@@ -1318,21 +1324,21 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     NEXT();
 
   L_JMP:
-    ip = AT(ip->a);
+    ip = TARGET(ip);
     DISPATCH();
   L_JT:
     CHECK1(ip->b);
-    ip = CELL(ip->b) ? AT(ip->a) : ip + 1;
+    ip = CELL(ip->b) ? TARGET(ip) : ip + 1;
     DISPATCH();
   L_JF:
     CHECK1(ip->b);
-    ip = CELL(ip->b) ? ip + 1 : AT(ip->a);
+    ip = CELL(ip->b) ? ip + 1 : TARGET(ip);
     DISPATCH();
   L_FOR_CHECK : {
     CHECK2(ip->b, ip->c);
     const std::int32_t v = as_int(CELL(ip->b)), end = as_int(CELL(ip->c));
     const bool done = ip->d >= 0 ? v > end : v < end;
-    ip = done ? AT(ip->a) : ip + 1;
+    ip = done ? TARGET(ip) : ip + 1;
     DISPATCH();
   }
   L_FOR_NEXT : {
@@ -1348,7 +1354,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     }
     SET(ip->b, int_cell(v));
     const bool done = step >= 0 ? v > end : v < end;
-    ip = done ? ip + 1 : AT(ip->a);
+    ip = done ? ip + 1 : TARGET(ip);
     DISPATCH();
   }
   L_FOR_NEXT_F : {
@@ -1361,7 +1367,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     }
     S[ip->b] = int_cell(v);
     const bool done = step >= 0 ? v > end : v < end;
-    ip = done ? ip + 1 : AT(ip->a);
+    ip = done ? ip + 1 : TARGET(ip);
     DISPATCH();
   }
   // A local array: the element is a frame cell (index checked against its declaration). One
@@ -1542,7 +1548,7 @@ RunStatus Interpreter::run(std::uint64_t budget) {
         ip->c > 0 && img_.wait_texts[static_cast<std::size_t>(ip->c - 1)].has_index && VALID(ip->d)
             ? as_int(CELL(ip->d))
             : 0;
-    ip = AT(ip->a);
+    ip = TARGET(ip);
     SYNC();
     LEAVE(status_ = RunStatus::WaitFor);
   L_WAIT_SEC : {
@@ -1838,7 +1844,7 @@ out_of_budget:
 #undef DISPATCH
 #undef NEXT
 #undef PC
-#undef AT
+#undef TARGET
 #undef CELL
 #undef SEL
 #undef VALID

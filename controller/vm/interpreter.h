@@ -423,7 +423,8 @@ class Interpreter {
   /// `forecast`: this cycle's value was computed from the velocity forecast (DELAY < 0).
   void apply_anout_delay(CyclicSlot& c, bool forecast);
   /// run()'s copy of an instruction with its handler's address in front (direct threading):
-  /// a dispatch is one load through the instruction pointer. The operands are Instr's.
+  /// a dispatch is one load through the instruction pointer. The operands are Instr's, except
+  /// that a jump target (format J) counts from the instruction itself.
   struct ThreadedInstr {
     void* handler;
     std::int32_t a, b, c, d;
