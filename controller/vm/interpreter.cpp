@@ -275,29 +275,29 @@ void Interpreter::tick_pulses() {
   // DESIGN.md step 4: ANOUT ON from the state the main run has just produced.
   if (!cyclic_.empty() && !frames_.empty() && status_ != RunStatus::Ended &&
       status_ != RunStatus::Error) {
-    const StaticVar* vel = nullptr;
     for (CyclicSlot& c : cyclic_) {
       if (!c.anout) continue;
       // DELAY < 0 on $VEL_ACT: the code reads the velocity of `|delay|` ahead, then the
       // cell gets this cycle's value back.
       double ahead = 0;
       const bool fc = c.forecast && forecast_ && forecast_(-c.delay_s, ahead);
+      const std::uint32_t cell = fc ? c.vel->first : 0;
       std::uint32_t saved = 0;
       std::uint8_t saved_valid = 0;
-      if (fc && (vel != nullptr || (vel = img_.find_static("$VEL_ACT")) != nullptr)) {
-        saved = statics_[vel->first];
-        saved_valid = statics_valid_[vel->first];
-        statics_[vel->first] = std::bit_cast<std::uint32_t>(static_cast<float>(ahead));
-        statics_valid_[vel->first] = 1;
+      if (fc) {
+        saved = statics_[cell];
+        saved_valid = statics_valid_[cell];
+        statics_[cell] = std::bit_cast<std::uint32_t>(static_cast<float>(ahead));
+        statics_valid_[cell] = 1;
       }
       bool unused = false;
       const bool ok = eval_condition(c.code, unused, false);
-      if (fc && vel != nullptr) {
-        statics_[vel->first] = saved;
-        statics_valid_[vel->first] = saved_valid;
+      if (fc) {
+        statics_[cell] = saved;
+        statics_valid_[cell] = saved_valid;
       }
       if (!ok) break;
-      if (c.delay_s != 0) apply_anout_delay(c, fc && vel != nullptr);
+      if (c.delay_s != 0) apply_anout_delay(c, fc);
     }
   }
   const system::RobotTimeNs now = clock_.now();
@@ -1751,7 +1751,10 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       }
       cyclic_.push_back(CyclicSlot{key, ca.code, ca.anout});
       cyclic_.back().delay_s = ca.delay_s;
-      cyclic_.back().forecast = ca.anout && ca.delay_s < 0 && code_reads(ca.code, "$VEL_ACT");
+      if (ca.anout && ca.delay_s < 0 && code_reads(ca.code, "$VEL_ACT")) {
+        cyclic_.back().vel = img_.find_static("$VEL_ACT");
+        cyclic_.back().forecast = cyclic_.back().vel != nullptr;
+      }
     }
     ++ip;
     NEXT();
