@@ -343,8 +343,16 @@ struct MainRun::Impl {
     MotionRequest request;
     Block block;
   };
-  std::array<PlanCacheEntry, 16> plan_cache;
-  std::size_t plan_cache_next = 0;
+  // A copy of the run (predict_path_velocity()'s scratch run, which only ticks) starts with an
+  // empty cache instead of copying 16 blocks every cycle; the cache holds no state of the run.
+  struct PlanCache {
+    std::array<PlanCacheEntry, 16> entries;
+    std::size_t next = 0;
+    PlanCache() = default;
+    PlanCache(const PlanCache&) {}
+    PlanCache& operator=(const PlanCache&) { return *this; }
+  };
+  PlanCache plan_cache;
   // $TECHIN: the request (mm in the executing CP block's $BASE) and the applied correction,
   // kept in $ROBROOT coordinates so that it is continuous across blocks with other bases.
   Eigen::Vector3d techin_req = Eigen::Vector3d::Zero();
@@ -552,7 +560,7 @@ PlanResult MainRun::Impl::plan(const MotionRequest& r) {
   // A program loop plans the same blocks from the same start again and again: reuse the
   // result of an identical earlier plan (the CP path check is the expensive part).
   PlanCacheEntry* hit = nullptr;
-  for (PlanCacheEntry& e : plan_cache) {
+  for (PlanCacheEntry& e : plan_cache.entries) {
     if (e.used && e.start == adv_axes && same_plan_input(e.request, r)) {
       hit = &e;
       break;
@@ -565,8 +573,8 @@ PlanResult MainRun::Impl::plan(const MotionRequest& r) {
   } else {
     res = ptp ? plan_ptp(r, b) : plan_cp(r, b);
     if (res.error != PlanError::kOk) return res;
-    PlanCacheEntry& e = plan_cache[plan_cache_next];
-    plan_cache_next = (plan_cache_next + 1) % plan_cache.size();
+    PlanCacheEntry& e = plan_cache.entries[plan_cache.next];
+    plan_cache.next = (plan_cache.next + 1) % plan_cache.entries.size();
     e.used = true;
     e.start = adv_axes;
     e.request = r;
