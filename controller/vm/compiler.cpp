@@ -2307,6 +2307,68 @@ namespace {
 void frame_form(Instr& in);
 void fuse_loop_steps(Code& code);
 
+/// fold_literals: the immediate form `k` of an operation on a literal c; `commutes`: a literal b
+/// may be exchanged with c; `mirrored`: the form for a literal b with the comparison turned.
+struct ImmediateForm {
+  Op op, k;
+  bool commutes;
+  Op mirrored;
+};
+constexpr ImmediateForm kImmediateForms[] = {
+    {Op::ADD_I, Op::ADD_IK, true, Op::kCount},
+    {Op::SUB_I, Op::SUB_IK, false, Op::kCount},
+    {Op::MUL_I, Op::MUL_IK, true, Op::kCount},
+    {Op::DIV_I, Op::DIV_IK, false, Op::kCount},
+    {Op::ADD_R, Op::ADD_RK, true, Op::kCount},
+    {Op::SUB_R, Op::SUB_RK, false, Op::kCount},
+    {Op::MUL_R, Op::MUL_RK, true, Op::kCount},
+    {Op::DIV_R, Op::DIV_RK, false, Op::kCount},
+    {Op::JF_EQ_I, Op::JF_EQ_IK, false, Op::JF_EQ_IK},
+    {Op::JF_NE_I, Op::JF_NE_IK, false, Op::JF_NE_IK},
+    {Op::JF_LT_I, Op::JF_LT_IK, false, Op::JF_GT_IK},
+    {Op::JF_LE_I, Op::JF_LE_IK, false, Op::JF_GE_IK},
+    {Op::JF_GT_I, Op::JF_GT_IK, false, Op::JF_LT_IK},
+    {Op::JF_GE_I, Op::JF_GE_IK, false, Op::JF_LE_IK},
+};
+const ImmediateForm* immediate_form(Op op) {
+  for (const ImmediateForm& f : kImmediateForms) {
+    if (f.op == op) return &f;
+  }
+  return nullptr;
+}
+
+/// frame_form: the `_F` form of an operation and the operands that must be frame cells for it.
+enum : std::uint8_t { kFrameA = 1, kFrameB = 2, kFrameC = 4, kFrameD = 8 };
+struct FrameForm {
+  Op op, f;
+  std::uint8_t frame;
+};
+constexpr std::uint8_t kFrameABC = kFrameA | kFrameB | kFrameC;
+constexpr FrameForm kFrameForms[] = {
+    {Op::ADD_I, Op::ADD_IF, kFrameABC},
+    {Op::SUB_I, Op::SUB_IF, kFrameABC},
+    {Op::MUL_I, Op::MUL_IF, kFrameABC},
+    {Op::ADD_IK, Op::ADD_IKF, kFrameA | kFrameB},
+    {Op::SUB_IK, Op::SUB_IKF, kFrameA | kFrameB},
+    {Op::MUL_IK, Op::MUL_IKF, kFrameA | kFrameB},
+    {Op::ADD_R, Op::ADD_RF, kFrameABC},
+    {Op::SUB_R, Op::SUB_RF, kFrameABC},
+    {Op::MUL_R, Op::MUL_RF, kFrameABC},
+    {Op::ADD_RK, Op::ADD_RKF, kFrameA | kFrameB},
+    {Op::SUB_RK, Op::SUB_RKF, kFrameA | kFrameB},
+    {Op::MUL_RK, Op::MUL_RKF, kFrameA | kFrameB},
+    {Op::JF_EQ_IK, Op::JF_EQ_IKF, kFrameB},
+    {Op::JF_NE_IK, Op::JF_NE_IKF, kFrameB},
+    {Op::JF_LT_IK, Op::JF_LT_IKF, kFrameB},
+    {Op::JF_LE_IK, Op::JF_LE_IKF, kFrameB},
+    {Op::JF_GT_IK, Op::JF_GT_IKF, kFrameB},
+    {Op::JF_GE_IK, Op::JF_GE_IKF, kFrameB},
+    // end and step (c, d) are always the loop's frame temporaries
+    {Op::FOR_NEXT, Op::FOR_NEXT_F, kFrameB | kFrameC | kFrameD},
+    {Op::STORE_CELL, Op::STORE_CELL_F, kFrameABC},
+    {Op::LOAD_CELL, Op::LOAD_CELL_F, kFrameABC},
+};
+
 /// The last pass: operations whose operand c is a literal cell take the literal as an immediate
 /// (`add.i r5,r5,s15398` with s15398 = 1 becomes `add.ik r5,r5,1`); `mov` of a literal becomes
 /// `const`. Literal cells are set at load and never written, so the value is the same; the
@@ -2325,9 +2387,6 @@ void fold_literals(Image& img) {
   for (Code& code : img.codes) {
     for (Instr& in : code.instrs) {
       std::int32_t bits = 0;
-      Op k = Op::kCount;
-      bool commutes = false;
-      Op mirrored = Op::kCount;  // the form with b and c exchanged (comparisons)
       switch (in.op) {
         case Op::MOV:
           if (literal(in.b, bits)) {
@@ -2341,68 +2400,18 @@ void fold_literals(Image& img) {
             in.a = bits;
           }
           continue;
-        case Op::ADD_I:
-          k = Op::ADD_IK;
-          commutes = true;
-          break;
-        case Op::SUB_I:
-          k = Op::SUB_IK;
-          break;
-        case Op::MUL_I:
-          k = Op::MUL_IK;
-          commutes = true;
-          break;
-        case Op::DIV_I:
-          k = Op::DIV_IK;
-          break;
-        case Op::ADD_R:
-          k = Op::ADD_RK;
-          commutes = true;
-          break;
-        case Op::SUB_R:
-          k = Op::SUB_RK;
-          break;
-        case Op::MUL_R:
-          k = Op::MUL_RK;
-          commutes = true;
-          break;
-        case Op::DIV_R:
-          k = Op::DIV_RK;
-          break;
-        case Op::JF_EQ_I:
-          k = Op::JF_EQ_IK;
-          mirrored = Op::JF_EQ_IK;
-          break;
-        case Op::JF_NE_I:
-          k = Op::JF_NE_IK;
-          mirrored = Op::JF_NE_IK;
-          break;
-        case Op::JF_LT_I:
-          k = Op::JF_LT_IK;
-          mirrored = Op::JF_GT_IK;
-          break;
-        case Op::JF_LE_I:
-          k = Op::JF_LE_IK;
-          mirrored = Op::JF_GE_IK;
-          break;
-        case Op::JF_GT_I:
-          k = Op::JF_GT_IK;
-          mirrored = Op::JF_LT_IK;
-          break;
-        case Op::JF_GE_I:
-          k = Op::JF_GE_IK;
-          mirrored = Op::JF_LE_IK;
-          break;
         default:
-          continue;
+          break;
       }
+      const ImmediateForm* form = immediate_form(in.op);
+      if (form == nullptr) continue;
       std::int32_t other = 0;
       if (literal(in.c, bits)) {
         if (literal(in.b, other)) continue;  // both literals: left as it is (rare)
-        in.op = k;
+        in.op = form->k;
         in.c = bits;
-      } else if ((commutes || mirrored != Op::kCount) && literal(in.b, bits)) {
-        in.op = commutes ? k : mirrored;
+      } else if ((form->commutes || form->mirrored != Op::kCount) && literal(in.b, bits)) {
+        in.op = form->commutes ? form->k : form->mirrored;
         in.b = in.c;
         in.c = bits;
       }
@@ -2435,80 +2444,17 @@ void fuse_loop_steps(Code& code) {
 
 /// The _F form of an operation whose cell operands are all frame cells (no static-cell test).
 void frame_form(Instr& in) {
-  const bool a = in.a >= 0, b = in.b >= 0, c = in.c >= 0;
-  Op f = Op::kCount;
-  switch (in.op) {
-    case Op::ADD_I:
-      f = a && b && c ? Op::ADD_IF : f;
-      break;
-    case Op::SUB_I:
-      f = a && b && c ? Op::SUB_IF : f;
-      break;
-    case Op::MUL_I:
-      f = a && b && c ? Op::MUL_IF : f;
-      break;
-    case Op::ADD_IK:
-      f = a && b ? Op::ADD_IKF : f;
-      break;
-    case Op::SUB_IK:
-      f = a && b ? Op::SUB_IKF : f;
-      break;
-    case Op::MUL_IK:
-      f = a && b ? Op::MUL_IKF : f;
-      break;
-    case Op::ADD_R:
-      f = a && b && c ? Op::ADD_RF : f;
-      break;
-    case Op::SUB_R:
-      f = a && b && c ? Op::SUB_RF : f;
-      break;
-    case Op::MUL_R:
-      f = a && b && c ? Op::MUL_RF : f;
-      break;
-    case Op::ADD_RK:
-      f = a && b ? Op::ADD_RKF : f;
-      break;
-    case Op::SUB_RK:
-      f = a && b ? Op::SUB_RKF : f;
-      break;
-    case Op::MUL_RK:
-      f = a && b ? Op::MUL_RKF : f;
-      break;
-    case Op::JF_EQ_IK:
-      f = b ? Op::JF_EQ_IKF : f;
-      break;
-    case Op::JF_NE_IK:
-      f = b ? Op::JF_NE_IKF : f;
-      break;
-    case Op::JF_LT_IK:
-      f = b ? Op::JF_LT_IKF : f;
-      break;
-    case Op::JF_LE_IK:
-      f = b ? Op::JF_LE_IKF : f;
-      break;
-    case Op::JF_GT_IK:
-      f = b ? Op::JF_GT_IKF : f;
-      break;
-    case Op::JF_GE_IK:
-      f = b ? Op::JF_GE_IKF : f;
-      break;
-    // end and step (c, d) are always the loop's frame temporaries
-    case Op::FOR_NEXT:
-      f = b && c && in.d >= 0 ? Op::FOR_NEXT_F : f;
-      break;
-    case Op::RET_VAL:
-      f = a && in.b == 1 && in.c == 1 ? Op::RET_VAL1_F : f;
-      break;
-    case Op::STORE_CELL:
-      f = a && b && c ? Op::STORE_CELL_F : f;
-      break;
-    case Op::LOAD_CELL:
-      f = a && b && c ? Op::LOAD_CELL_F : f;
-      break;
-    default:
-      break;
+  if (in.op == Op::RET_VAL) {
+    if (in.a >= 0 && in.b == 1 && in.c == 1) in.op = Op::RET_VAL1_F;
+    return;
   }
-  if (f != Op::kCount) in.op = f;
+  const std::uint8_t frame = (in.a >= 0 ? kFrameA : 0) | (in.b >= 0 ? kFrameB : 0) |
+                             (in.c >= 0 ? kFrameC : 0) | (in.d >= 0 ? kFrameD : 0);
+  for (const FrameForm& f : kFrameForms) {
+    if (f.op != in.op) continue;
+    if ((frame & f.frame) == f.frame) in.op = f.f;
+    return;
+  }
 }
 
 }  // namespace
