@@ -988,140 +988,105 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     NEXT();
   }
 
-  // INT arithmetic: 32-bit two's complement.
-  // INT +, -, *: two's complement, a result outside the 32-bit range stops with 9004.
-#define INT_ARITH(label, builtin, sym)                                                       \
-  label : {                                                                                  \
-    CHECK2(ip->b, ip->c);                                                                    \
-    std::int32_t r;                                                                          \
-    if (builtin(as_int(CELL(ip->b)), as_int(CELL(ip->c)), &r)) {                             \
-      FAIL(krl::Err::IntOverflow,                                                            \
-           std::to_string(as_int(CELL(ip->b))) + sym + std::to_string(as_int(CELL(ip->c)))); \
-    }                                                                                        \
-    SET(ip->a, int_cell(r));                                                                 \
-    ++ip;                                                                                    \
-    NEXT();                                                                                  \
+  // Arithmetic in four operand shapes: G (b and c frame or static cells), K (c an immediate:
+  // fold_literals in the compiler), F and KF (the same with frame cells only: frame_form, no
+  // static-cell test).
+#define CHECK_G() CHECK2(ip->b, ip->c)
+#define CHECK_K() CHECK1(ip->b)
+#define CHECK_F() \
+  if (!(SV[ip->b] & SV[ip->c])) INVALID_OPERAND(SV[ip->b] ? ip->c : ip->b)
+#define CHECK_KF() \
+  if (!SV[ip->b]) INVALID_OPERAND(ip->b)
+#define LHS_G CELL(ip->b)
+#define LHS_K CELL(ip->b)
+#define LHS_F S[ip->b]
+#define LHS_KF S[ip->b]
+#define RHS_G CELL(ip->c)
+#define RHS_K static_cast<std::uint32_t>(ip->c)
+#define RHS_F S[ip->c]
+#define RHS_KF static_cast<std::uint32_t>(ip->c)
+#define STORE_G SET
+#define STORE_K SET
+#define STORE_F SET_F
+#define STORE_KF SET_F
+  // INT +, -, *: 32-bit two's complement, a result outside the range stops with 9004.
+#define INT_ARITH(label, builtin, sym, SH)                                      \
+  label : {                                                                     \
+    CHECK_##SH();                                                               \
+    const std::int32_t x = as_int(LHS_##SH), y = as_int(RHS_##SH);              \
+    std::int32_t r;                                                             \
+    if (builtin(x, y, &r))                                                      \
+      FAIL(krl::Err::IntOverflow, std::to_string(x) + sym + std::to_string(y)); \
+    STORE_##SH(ip->a, int_cell(r));                                             \
+    ++ip;                                                                       \
+    NEXT();                                                                     \
   }
-    INT_ARITH(L_ADD_I, __builtin_add_overflow, " + ")
-    INT_ARITH(L_SUB_I, __builtin_sub_overflow, " - ")
-    INT_ARITH(L_MUL_I, __builtin_mul_overflow, " * ")
+  // INT /: truncated; 9002 for a zero divisor, 9004 for the one quotient out of range.
+#define INT_DIV(label, SH)                                              \
+  label : {                                                             \
+    CHECK_##SH();                                                       \
+    const std::int32_t num = as_int(LHS_##SH), den = as_int(RHS_##SH);  \
+    if (den == 0) FAIL(krl::Err::DivisionByZeroRt, "");                 \
+    if (den == -1 && num == std::numeric_limits<std::int32_t>::min()) { \
+      FAIL(krl::Err::IntOverflow, "-2147483648 / -1");                  \
+    }                                                                   \
+    STORE_##SH(ip->a, int_cell(den == -1 ? -num : num / den));          \
+    ++ip;                                                               \
+    NEXT();                                                             \
+  }
+  // REAL: IEEE binary32; a division by zero stops with 9002.
+#define REAL_ARITH(label, op, SH)                                         \
+  label : {                                                               \
+    CHECK_##SH();                                                         \
+    STORE_##SH(ip->a, real_cell(as_real(LHS_##SH) op as_real(RHS_##SH))); \
+    ++ip;                                                                 \
+    NEXT();                                                               \
+  }
+#define REAL_DIV(label, SH)                                \
+  label : {                                                \
+    CHECK_##SH();                                          \
+    const float den = as_real(RHS_##SH);                   \
+    if (den == 0.0f) FAIL(krl::Err::DivisionByZeroRt, ""); \
+    STORE_##SH(ip->a, real_cell(as_real(LHS_##SH) / den)); \
+    ++ip;                                                  \
+    NEXT();                                                \
+  }
+#define ARITH_SHAPE(SH, I, R)                             \
+  INT_ARITH(L_ADD_##I, __builtin_add_overflow, " + ", SH) \
+  INT_ARITH(L_SUB_##I, __builtin_sub_overflow, " - ", SH) \
+  INT_ARITH(L_MUL_##I, __builtin_mul_overflow, " * ", SH) \
+  REAL_ARITH(L_ADD_##R, +, SH)                            \
+  REAL_ARITH(L_SUB_##R, -, SH)                            \
+  REAL_ARITH(L_MUL_##R, *, SH)
+    ARITH_SHAPE(G, I, R)
+    ARITH_SHAPE(K, IK, RK)
+    ARITH_SHAPE(F, IF, RF)
+    ARITH_SHAPE(KF, IKF, RKF)
+    INT_DIV(L_DIV_I, G)
+    INT_DIV(L_DIV_IK, K)
+    REAL_DIV(L_DIV_R, G)
+    REAL_DIV(L_DIV_RK, K)
+#undef ARITH_SHAPE
 #undef INT_ARITH
-  L_DIV_I : {
-    CHECK2(ip->b, ip->c);
-    const std::int32_t den = as_int(CELL(ip->c));
-    if (den == 0) FAIL(krl::Err::DivisionByZeroRt, "");
-    const std::int32_t num = as_int(CELL(ip->b));
-    if (den == -1 && num == std::numeric_limits<std::int32_t>::min()) {
-      FAIL(krl::Err::IntOverflow, "-2147483648 / -1");
-    }
-    SET(ip->a, int_cell(den == -1 ? -num : num / den));
-    ++ip;
-    NEXT();
-  }
-  // The same with the literal c as an immediate (fold_literals in the compiler).
-#define INT_ARITH_K(label, builtin, sym)                                       \
-  label : {                                                                    \
-    CHECK1(ip->b);                                                             \
-    std::int32_t r;                                                            \
-    if (builtin(as_int(CELL(ip->b)), ip->c, &r)) {                             \
-      FAIL(krl::Err::IntOverflow,                                              \
-           std::to_string(as_int(CELL(ip->b))) + sym + std::to_string(ip->c)); \
-    }                                                                          \
-    SET(ip->a, int_cell(r));                                                   \
-    ++ip;                                                                      \
-    NEXT();                                                                    \
-  }
-    INT_ARITH_K(L_ADD_IK, __builtin_add_overflow, " + ")
-    INT_ARITH_K(L_SUB_IK, __builtin_sub_overflow, " - ")
-    INT_ARITH_K(L_MUL_IK, __builtin_mul_overflow, " * ")
-#undef INT_ARITH_K
-  L_DIV_IK : {
-    CHECK1(ip->b);
-    const std::int32_t den = ip->c;
-    if (den == 0) FAIL(krl::Err::DivisionByZeroRt, "");
-    const std::int32_t num = as_int(CELL(ip->b));
-    if (den == -1 && num == std::numeric_limits<std::int32_t>::min()) {
-      FAIL(krl::Err::IntOverflow, "-2147483648 / -1");
-    }
-    SET(ip->a, int_cell(den == -1 ? -num : num / den));
-    ++ip;
-    NEXT();
-  }
-#define REAL_ARITH_K(label, op)                                                              \
-  label:                                                                                     \
-  CHECK1(ip->b);                                                                             \
-  SET(ip->a, real_cell(as_real(CELL(ip->b)) op as_real(static_cast<std::uint32_t>(ip->c)))); \
-  ++ip;                                                                                      \
-  NEXT();
-    REAL_ARITH_K(L_ADD_RK, +)
-    REAL_ARITH_K(L_SUB_RK, -)
-    REAL_ARITH_K(L_MUL_RK, *)
-#undef REAL_ARITH_K
-  L_DIV_RK : {
-    CHECK1(ip->b);
-    const float den = as_real(static_cast<std::uint32_t>(ip->c));
-    if (den == 0.0f) FAIL(krl::Err::DivisionByZeroRt, "");
-    SET(ip->a, real_cell(as_real(CELL(ip->b)) / den));
-    ++ip;
-    NEXT();
-  }
-  // Frame-cell forms (compiler: frame_form): the operands index the frame directly.
-#define INT_ARITH_F(label, builtin, sym)                                         \
-  label : {                                                                      \
-    const Ref b_ = ip->b, c_ = ip->c;                                            \
-    if (!(SV[b_] & SV[c_])) INVALID_OPERAND(SV[b_] ? c_ : b_);                   \
-    std::int32_t r;                                                              \
-    if (builtin(as_int(S[b_]), as_int(S[c_]), &r)) {                             \
-      FAIL(krl::Err::IntOverflow,                                                \
-           std::to_string(as_int(S[b_])) + sym + std::to_string(as_int(S[c_]))); \
-    }                                                                            \
-    SET_F(ip->a, int_cell(r));                                                   \
-    ++ip;                                                                        \
-    NEXT();                                                                      \
-  }
-    INT_ARITH_F(L_ADD_IF, __builtin_add_overflow, " + ")
-    INT_ARITH_F(L_SUB_IF, __builtin_sub_overflow, " - ")
-    INT_ARITH_F(L_MUL_IF, __builtin_mul_overflow, " * ")
-#undef INT_ARITH_F
-#define INT_ARITH_KF(label, builtin, sym)                                                       \
-  label : {                                                                                     \
-    const Ref b_ = ip->b;                                                                       \
-    if (!SV[b_]) INVALID_OPERAND(b_);                                                           \
-    std::int32_t r;                                                                             \
-    if (builtin(as_int(S[b_]), ip->c, &r)) {                                                    \
-      FAIL(krl::Err::IntOverflow, std::to_string(as_int(S[b_])) + sym + std::to_string(ip->c)); \
-    }                                                                                           \
-    SET_F(ip->a, int_cell(r));                                                                  \
-    ++ip;                                                                                       \
-    NEXT();                                                                                     \
-  }
-    INT_ARITH_KF(L_ADD_IKF, __builtin_add_overflow, " + ")
-    INT_ARITH_KF(L_SUB_IKF, __builtin_sub_overflow, " - ")
-    INT_ARITH_KF(L_MUL_IKF, __builtin_mul_overflow, " * ")
-#undef INT_ARITH_KF
-#define REAL_ARITH_F(label, op)                                \
-  label : {                                                    \
-    const Ref b_ = ip->b, c_ = ip->c;                          \
-    if (!(SV[b_] & SV[c_])) INVALID_OPERAND(SV[b_] ? c_ : b_); \
-    SET_F(ip->a, real_cell(as_real(S[b_]) op as_real(S[c_]))); \
-    ++ip;                                                      \
-    NEXT();                                                    \
-  }
-    REAL_ARITH_F(L_ADD_RF, +)
-    REAL_ARITH_F(L_SUB_RF, -)
-    REAL_ARITH_F(L_MUL_RF, *)
-#undef REAL_ARITH_F
-#define REAL_ARITH_KF(label, op)                                                              \
-  label : {                                                                                   \
-    if (!SV[ip->b]) INVALID_OPERAND(ip->b);                                                   \
-    SET_F(ip->a, real_cell(as_real(S[ip->b]) op as_real(static_cast<std::uint32_t>(ip->c)))); \
-    ++ip;                                                                                     \
-    NEXT();                                                                                   \
-  }
-    REAL_ARITH_KF(L_ADD_RKF, +)
-    REAL_ARITH_KF(L_SUB_RKF, -)
-    REAL_ARITH_KF(L_MUL_RKF, *)
-#undef REAL_ARITH_KF
+#undef INT_DIV
+#undef REAL_ARITH
+#undef REAL_DIV
+#undef CHECK_G
+#undef CHECK_K
+#undef CHECK_F
+#undef CHECK_KF
+#undef LHS_G
+#undef LHS_K
+#undef LHS_F
+#undef LHS_KF
+#undef RHS_G
+#undef RHS_K
+#undef RHS_F
+#undef RHS_KF
+#undef STORE_G
+#undef STORE_K
+#undef STORE_F
+#undef STORE_KF
   L_NEG_I:
     CHECK1(ip->b);
     if (as_int(CELL(ip->b)) == std::numeric_limits<std::int32_t>::min()) {
@@ -1130,29 +1095,6 @@ RunStatus Interpreter::run(std::uint64_t budget) {
     SET(ip->a, 0u - CELL(ip->b));
     ++ip;
     NEXT();
-  L_ADD_R:
-    CHECK2(ip->b, ip->c);
-    SET(ip->a, real_cell(as_real(CELL(ip->b)) + as_real(CELL(ip->c))));
-    ++ip;
-    NEXT();
-  L_SUB_R:
-    CHECK2(ip->b, ip->c);
-    SET(ip->a, real_cell(as_real(CELL(ip->b)) - as_real(CELL(ip->c))));
-    ++ip;
-    NEXT();
-  L_MUL_R:
-    CHECK2(ip->b, ip->c);
-    SET(ip->a, real_cell(as_real(CELL(ip->b)) * as_real(CELL(ip->c))));
-    ++ip;
-    NEXT();
-  L_DIV_R : {
-    CHECK2(ip->b, ip->c);
-    const float den = as_real(CELL(ip->c));
-    if (den == 0.0f) FAIL(krl::Err::DivisionByZeroRt, "");
-    SET(ip->a, real_cell(as_real(CELL(ip->b)) / den));
-    ++ip;
-    NEXT();
-  }
   L_NEG_R:
     CHECK1(ip->b);
     SET(ip->a, real_cell(-as_real(CELL(ip->b))));
