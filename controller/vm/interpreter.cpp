@@ -1071,22 +1071,6 @@ RunStatus Interpreter::run(std::uint64_t budget) {
 #undef INT_DIV
 #undef REAL_ARITH
 #undef REAL_DIV
-#undef CHECK_G
-#undef CHECK_K
-#undef CHECK_F
-#undef CHECK_KF
-#undef LHS_G
-#undef LHS_K
-#undef LHS_F
-#undef LHS_KF
-#undef RHS_G
-#undef RHS_K
-#undef RHS_F
-#undef RHS_KF
-#undef STORE_G
-#undef STORE_K
-#undef STORE_F
-#undef STORE_KF
   L_NEG_I:
     CHECK1(ip->b);
     if (as_int(CELL(ip->b)) == std::numeric_limits<std::int32_t>::min()) {
@@ -1119,110 +1103,71 @@ RunStatus Interpreter::run(std::uint64_t budget) {
   // The six INT/REAL comparisons, for the handlers of each comparison form.
 #define KRL_COMPARISONS(X) \
   X(EQ, x == y) X(NE, x != y) X(LT, x < y) X(LE, x <= y) X(GT, x > y) X(GE, x >= y)
-#define CMP_I(OPC, EXPR)                                                 \
-  L_##OPC : {                                                            \
-    CHECK2(ip->b, ip->c);                                                \
-    const std::int32_t x = as_int(CELL(ip->b)), y = as_int(CELL(ip->c)); \
-    SET(ip->a, (EXPR) ? 1u : 0u);                                        \
-    ++ip;                                                                \
-    NEXT();                                                              \
+  // Comparisons into a BOOL cell, and the conditional jumps (jump to a unless it holds), in the
+  // operand shapes above; AS reads the cells as INT or REAL.
+#define CMP(OPC, EXPR, SH, AS)                     \
+  L_##OPC : {                                      \
+    CHECK_##SH();                                  \
+    const auto x = AS(LHS_##SH), y = AS(RHS_##SH); \
+    STORE_##SH(ip->a, (EXPR) ? 1u : 0u);           \
+    ++ip;                                          \
+    NEXT();                                        \
   }
-#define CMP_R(OPC, EXPR)                                            \
-  L_##OPC : {                                                       \
-    CHECK2(ip->b, ip->c);                                           \
-    const float x = as_real(CELL(ip->b)), y = as_real(CELL(ip->c)); \
-    SET(ip->a, (EXPR) ? 1u : 0u);                                   \
-    ++ip;                                                           \
-    NEXT();                                                         \
+#define JF_CMP(OPC, EXPR, SH, AS)                  \
+  L_##OPC : {                                      \
+    CHECK_##SH();                                  \
+    const auto x = AS(LHS_##SH), y = AS(RHS_##SH); \
+    ip = (EXPR) ? ip + 1 : TARGET(ip);             \
+    DISPATCH();                                    \
   }
-#define CMP_I_X(C, E) CMP_I(C##_I, E)
-    KRL_COMPARISONS(CMP_I_X)
-#undef CMP_I_X
-#define CMP_R_X(C, E) CMP_R(C##_R, E)
-    KRL_COMPARISONS(CMP_R_X)
-#undef CMP_R_X
-#define JF_CMP_I(OPC, EXPR)                                              \
-  L_##OPC : {                                                            \
-    CHECK2(ip->b, ip->c);                                                \
-    const std::int32_t x = as_int(CELL(ip->b)), y = as_int(CELL(ip->c)); \
-    ip = (EXPR) ? ip + 1 : TARGET(ip);                                   \
-    DISPATCH();                                                          \
+  // Fused loop steps (compiler: fuse_loop_steps): the add (shape F or KF), then the next
+  // instruction's test on its result. While stepping the two run apart (L_STEP_CHECK runs the
+  // add alone).
+#define ADD_JF(OPC, SH, EXPR)                                                           \
+  L_##OPC : {                                                                           \
+    CHECK_##SH();                                                                       \
+    const std::int32_t lhs_ = as_int(LHS_##SH), rhs_ = as_int(RHS_##SH);                \
+    std::int32_t sum;                                                                   \
+    if (__builtin_add_overflow(lhs_, rhs_, &sum)) {                                     \
+      FAIL(krl::Err::IntOverflow, std::to_string(lhs_) + " + " + std::to_string(rhs_)); \
+    }                                                                                   \
+    SET_F(ip->a, int_cell(sum));                                                        \
+    const ThreadedInstr* t_ = ip + 1;                                                   \
+    const std::int32_t x = sum, y = t_->c;                                              \
+    ip = (EXPR) ? ip + 2 : TARGET(t_);                                                  \
+    DISPATCH();                                                                         \
   }
-#define JF_CMP_R(OPC, EXPR)                                         \
-  L_##OPC : {                                                       \
-    CHECK2(ip->b, ip->c);                                           \
-    const float x = as_real(CELL(ip->b)), y = as_real(CELL(ip->c)); \
-    ip = (EXPR) ? ip + 1 : TARGET(ip);                              \
-    DISPATCH();                                                     \
-  }
-#define JF_CMP_I_X(C, E) JF_CMP_I(JF_##C##_I, E)
-    KRL_COMPARISONS(JF_CMP_I_X)
-#undef JF_CMP_I_X
-#define JF_CMP_R_X(C, E) JF_CMP_R(JF_##C##_R, E)
-    KRL_COMPARISONS(JF_CMP_R_X)
-#undef JF_CMP_R_X
-#define JF_CMP_IK(OPC, EXPR)                               \
-  L_##OPC : {                                              \
-    CHECK1(ip->b);                                         \
-    const std::int32_t x = as_int(CELL(ip->b)), y = ip->c; \
-    ip = (EXPR) ? ip + 1 : TARGET(ip);                     \
-    DISPATCH();                                            \
-  }
-#define JF_CMP_IK_X(C, E) JF_CMP_IK(JF_##C##_IK, E)
-    KRL_COMPARISONS(JF_CMP_IK_X)
-#undef JF_CMP_IK_X
-#define JF_CMP_IKF(OPC, EXPR)                           \
-  L_##OPC : {                                           \
-    if (!SV[ip->b]) INVALID_OPERAND(ip->b);             \
-    const std::int32_t x = as_int(S[ip->b]), y = ip->c; \
-    ip = (EXPR) ? ip + 1 : TARGET(ip);                  \
-    DISPATCH();                                         \
-  }
-#define JF_CMP_IKF_X(C, E) JF_CMP_IKF(JF_##C##_IKF, E)
-    KRL_COMPARISONS(JF_CMP_IKF_X)
-#undef JF_CMP_IKF_X
-#undef JF_CMP_IKF
-    // Fused loop steps (compiler: fuse_loop_steps): the add, then the next instruction's test.
-    // While stepping the two run apart (L_STEP_CHECK runs the add alone).
-#define ADD_JF(OPC, RHS, EXPR)                                                 \
-  L_##OPC : {                                                                  \
-    const Ref b_ = ip->b;                                                      \
-    if (!(SV[b_] & RHS##_VALID)) INVALID_OPERAND(SV[b_] ? RHS##_REF : b_);     \
-    std::int32_t r;                                                            \
-    if (__builtin_add_overflow(as_int(S[b_]), RHS##_VAL, &r)) {                \
-      FAIL(krl::Err::IntOverflow,                                              \
-           std::to_string(as_int(S[b_])) + " + " + std::to_string(RHS##_VAL)); \
-    }                                                                          \
-    SET_F(ip->a, int_cell(r));                                                 \
-    const ThreadedInstr* t_ = ip + 1;                                          \
-    const std::int32_t x = r, y = t_->c;                                       \
-    ip = (EXPR) ? ip + 2 : TARGET(t_);                                         \
-    DISPATCH();                                                                \
-  }
-#define REG_VALID SV[ip->c]
-#define REG_REF ip->c
-#define REG_VAL as_int(S[ip->c])
-#define IMM_VALID 1
-#define IMM_REF b_
-#define IMM_VAL ip->c
-#define ADD_JF_BOTH(CMP, EXPR)          \
-  ADD_JF(ADD_JF_##CMP##_IKF, REG, EXPR) \
-  ADD_JF(ADDK_JF_##CMP##_IKF, IMM, EXPR)
-    KRL_COMPARISONS(ADD_JF_BOTH)
-#undef ADD_JF_BOTH
+#define COMPARISON_OPS(C, E)          \
+  CMP(C##_I, E, G, as_int)            \
+  CMP(C##_R, E, G, as_real)           \
+  JF_CMP(JF_##C##_I, E, G, as_int)    \
+  JF_CMP(JF_##C##_R, E, G, as_real)   \
+  JF_CMP(JF_##C##_IK, E, K, as_int)   \
+  JF_CMP(JF_##C##_IKF, E, KF, as_int) \
+  ADD_JF(ADD_JF_##C##_IKF, F, E)      \
+  ADD_JF(ADDK_JF_##C##_IKF, KF, E)
+    KRL_COMPARISONS(COMPARISON_OPS)
+#undef COMPARISON_OPS
 #undef KRL_COMPARISONS
-#undef REG_VALID
-#undef REG_REF
-#undef REG_VAL
-#undef IMM_VALID
-#undef IMM_REF
-#undef IMM_VAL
+#undef CMP
+#undef JF_CMP
 #undef ADD_JF
-#undef JF_CMP_IK
-#undef JF_CMP_I
-#undef JF_CMP_R
-#undef CMP_I
-#undef CMP_R
+#undef CHECK_G
+#undef CHECK_K
+#undef CHECK_F
+#undef CHECK_KF
+#undef LHS_G
+#undef LHS_K
+#undef LHS_F
+#undef LHS_KF
+#undef RHS_G
+#undef RHS_K
+#undef RHS_F
+#undef RHS_KF
+#undef STORE_G
+#undef STORE_K
+#undef STORE_F
+#undef STORE_KF
 
   L_NOT:
     CHECK1(ip->b);
