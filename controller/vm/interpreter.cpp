@@ -403,10 +403,12 @@ void Interpreter::push_interrupt_frame(std::int32_t code, std::uint8_t prio, std
 }
 
 void Interpreter::dispatch_interrupt() {
-  if (stopped_) return dispatch_stopped();  // interrupts/io: only $STOPMESS/$ALARM_STOP
   // The highest priority (lowest number) pending, enabled and switched-on interrupt above the
   // running interrupt routine's priority.
   const std::size_t limit = int_running_.empty() ? ints_.size() : int_running_.back();
+  // Stopped: only $STOPMESS/$ALARM_STOP interrupts (docs/interrupts.md); trigger subprograms
+  // and the other interrupts wait for the restart.
+  if (stopped_) return start_pending_interrupt(limit, true);
   // Pending trigger subprograms first if their priority is higher than the best interrupt.
   std::size_t best_int = limit;
   for (std::size_t p = 1; p < limit; ++p) {
@@ -422,18 +424,7 @@ void Interpreter::dispatch_interrupt() {
     push_interrupt_frame(img_.triggers[static_cast<std::size_t>(index)].code, prio);
     return;
   }
-  for (std::size_t p = 1; p < limit; ++p) {
-    IntSlot& slot = ints_[p];
-    if (!(slot.on && slot.enabled && slot.pending)) continue;
-    if (frames_.size() + 2 > kMaxDepth) return;
-    slot.pending = false;
-    load_interrupt_position(slot);
-    const InterruptDecl& d = img_.interrupts[static_cast<std::size_t>(slot.decl)];
-    const std::uint32_t outer_fp = decl_fp(slot);
-    push_interrupt_frame(d.action_code, static_cast<std::uint8_t>(p), slot.level);
-    if (!d.outer.empty()) bind_outer(frames_.back().fp, d, outer_fp);
-    return;
-  }
+  start_pending_interrupt(limit, false);
 }
 
 Interpreter::Resolved Interpreter::resolve(std::string_view path_in, bool main_frame) const {

@@ -467,8 +467,10 @@ class Interpreter {
   // ---- stops and DIGIN ON (interrupts/io helper) ----
   bool stopped_ = false;
   std::size_t stop_base_ = 0;  ///< int_running_.size() when the stop began
-  /// dispatch_interrupt() while stopped: only $STOPMESS/$ALARM_STOP interrupts.
-  void dispatch_stopped();
+  /// dispatch_interrupt(): start the action of the highest-priority pending, enabled and
+  /// switched-on interrupt below priority `limit` (`stop_class_only`: while stopped, only the
+  /// $STOPMESS/$ALARM_STOP interrupts; the others wait for the restart).
+  void start_pending_interrupt(std::size_t limit, bool stop_class_only);
   /// The condition of interrupt `slot` reads $STOPMESS or $ALARM_STOP.
   bool stop_class(const IntSlot& slot) const;
   /// The code (an index of Image::codes) reads the first cell of the static `var` directly.

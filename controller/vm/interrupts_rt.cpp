@@ -230,13 +230,11 @@ bool Interpreter::stop_routines_due() const {
   return false;
 }
 
-void Interpreter::dispatch_stopped() {
-  // As dispatch_interrupt(), restricted to the $STOPMESS/$ALARM_STOP interrupts; trigger
-  // subprograms and the other interrupts wait for the restart.
-  const std::size_t limit = int_running_.empty() ? ints_.size() : int_running_.back();
+void Interpreter::start_pending_interrupt(std::size_t limit, bool stop_class_only) {
   for (std::size_t p = 1; p < limit; ++p) {
     IntSlot& slot = ints_[p];
-    if (!(slot.on && slot.enabled && slot.pending) || !stop_class(slot)) continue;
+    if (!(slot.on && slot.enabled && slot.pending)) continue;
+    if (stop_class_only && !stop_class(slot)) continue;
     if (frames_.size() + 2 > kMaxDepth) return;
     slot.pending = false;
     load_interrupt_position(slot);
