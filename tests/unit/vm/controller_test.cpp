@@ -8,6 +8,7 @@
 #include <fstream>
 #include <string>
 
+#include "run_fixture.h"
 #include "vm/program_run.h"
 
 namespace {
@@ -16,39 +17,7 @@ namespace fs = std::filesystem;
 using krcell::vm::ProgramRun;
 using krcell::vm::ProgramState;
 
-class Controller : public ::testing::Test {
- protected:
-  std::unique_ptr<ProgramRun> load(const std::string& name, const std::string& text) {
-    dir_ = fs::temp_directory_path() / ("krcell-ctl-" + std::to_string(::getpid()) + "-" + name);
-    fs::create_directories(dir_);
-    const fs::path f = dir_ / (name + ".src");
-    std::ofstream(f) << text;
-    krcell::krl::DiagnosticSink diags;
-    auto run = ProgramRun::load(f.string(), {}, checked_, diags);
-    EXPECT_NE(run, nullptr) << "does not compile";
-    return run;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  /// Ticks until `pred` holds or `max_ticks` passed; returns whether it held.
-  template <typename P>
-  static bool tick_until(ProgramRun& r, P pred, int max_ticks = 5000) {
-    for (int i = 0; i < max_ticks; ++i) {
-      if (pred()) return true;
-      r.step();
-    }
-    return pred();
-  }
-  static double value(const ProgramRun& r, const std::string& path) {
-    const auto v = r.value_json(path);
-    if (!v || *v == "null") return std::nan("");
-    return std::stod(*v);
-  }
-  std::unique_ptr<krcell::krl::CheckResult> checked_;
-  fs::path dir_;
-};
+class Controller : public krcell::vm::testing::ProgramFixture {};
 
 constexpr const char* kMove =
     "DEF MOVE()\n"
@@ -71,7 +40,7 @@ TEST_F(Controller, StartStopResumeOnThePath) {
   EXPECT_NEAR(r->motion()->state().axes[0], 0.0, 1e-9);
   ASSERT_TRUE(r->start());
   // Stop in the middle of the 90 degree PTP on A1.
-  ASSERT_TRUE(tick_until(*r, [&] { return r->motion()->state().axes[0] > 30; }));
+  ASSERT_TRUE(step_until(*r, [&] { return r->motion()->state().axes[0] > 30; }));
   ASSERT_TRUE(r->stop());
   EXPECT_EQ(r->state(), ProgramState::Stopped);
   for (int i = 0; i < 300; ++i) r->step();  // braking, then standing
@@ -83,7 +52,7 @@ TEST_F(Controller, StartStopResumeOnThePath) {
   // The other axes stayed on the programmed PTP (phase-synchronous: only A1 moves).
   EXPECT_NEAR(r->motion()->state().axes[1], -80.0, 1e-6);
   ASSERT_TRUE(r->start());
-  ASSERT_TRUE(tick_until(*r, [&] { return r->state() == ProgramState::Ended; }));
+  ASSERT_TRUE(step_until(*r, [&] { return r->state() == ProgramState::Ended; }));
   EXPECT_NEAR(r->motion()->state().axes[0], 0.0, 1e-6);
   EXPECT_EQ(value(*r, "N"), 2);
 }
@@ -100,13 +69,13 @@ TEST_F(Controller, BcoRunStopsOnThePathInT1UntilStart) {
     ASSERT_TRUE(r->begin(o) && r->start());
     const bool stops = std::string(mode) != "AUT";
     // The BCO run: the first PTP (line 5), from the start axes {0,-90,90,0,0,0}.
-    ASSERT_TRUE(tick_until(*r, [&] {
+    ASSERT_TRUE(step_until(*r, [&] {
       return r->state() != ProgramState::Running || r->motion()->state().axes[0] > 1.0;
     }));
     if (!stops) {
       EXPECT_EQ(r->state(), ProgramState::Running) << mode;
       EXPECT_FALSE(r->bco_stopped());
-      ASSERT_TRUE(tick_until(*r, [&] { return r->state() == ProgramState::Ended; }));
+      ASSERT_TRUE(step_until(*r, [&] { return r->state() == ProgramState::Ended; }));
       continue;
     }
     ASSERT_EQ(r->state(), ProgramState::Stopped) << mode;
@@ -125,12 +94,12 @@ TEST_F(Controller, BcoRunStopsOnThePathInT1UntilStart) {
     EXPECT_NEAR(r->motion()->state().axes[0], 0.0, 1e-9);
     ASSERT_TRUE(r->start());
     EXPECT_FALSE(r->bco_stopped());
-    ASSERT_TRUE(tick_until(*r, [&] { return r->state() == ProgramState::Ended; }));
+    ASSERT_TRUE(step_until(*r, [&] { return r->state() == ProgramState::Ended; }));
     EXPECT_EQ(value(*r, "N"), 2);
     // A block selection makes the next motion a BCO run again: it stops once more.
     ASSERT_TRUE(r->select_line(6));
     ASSERT_TRUE(r->start());
-    ASSERT_TRUE(tick_until(*r, [&] { return r->state() != ProgramState::Running; }));
+    ASSERT_TRUE(step_until(*r, [&] { return r->state() != ProgramState::Running; }));
     EXPECT_EQ(r->state(), ProgramState::Stopped);
     EXPECT_TRUE(r->bco_stopped());
     EXPECT_NEAR(r->motion()->state().axes[0], 90.0, 1e-6);
@@ -138,7 +107,7 @@ TEST_F(Controller, BcoRunStopsOnThePathInT1UntilStart) {
   // Off (the default): T1 runs through.
   auto r = load("bcooff", kMove);
   ASSERT_TRUE(r && r->begin({}) && r->start());
-  ASSERT_TRUE(tick_until(*r, [&] { return r->state() != ProgramState::Running; }));
+  ASSERT_TRUE(step_until(*r, [&] { return r->state() != ProgramState::Running; }));
   EXPECT_EQ(r->state(), ProgramState::Ended);
 }
 
@@ -147,7 +116,7 @@ TEST_F(Controller, ResetGoesBackToTheFirstLineAndBlockSelection) {
   ASSERT_TRUE(r && r->begin({}));
   ASSERT_TRUE(r->start());
   // The advance run is ahead (N is 2 at once): stop while the main run is in line 6.
-  ASSERT_TRUE(tick_until(*r, [&] { return r->main_pointer().line == 6; }));
+  ASSERT_TRUE(step_until(*r, [&] { return r->main_pointer().line == 6; }));
   ASSERT_TRUE(r->stop());
   ASSERT_TRUE(r->reset());
   EXPECT_EQ(r->state(), ProgramState::Selected);
@@ -156,7 +125,7 @@ TEST_F(Controller, ResetGoesBackToTheFirstLineAndBlockSelection) {
   ASSERT_TRUE(r->select_line(8));  // the last PTP
   EXPECT_EQ(r->advance_pointer().line, 8u);
   ASSERT_TRUE(r->start());
-  ASSERT_TRUE(tick_until(*r, [&] { return r->state() == ProgramState::Ended; }));
+  ASSERT_TRUE(step_until(*r, [&] { return r->state() == ProgramState::Ended; }));
   EXPECT_EQ(value(*r, "N"), 2);
   EXPECT_NEAR(r->motion()->state().axes[0], 0.0, 1e-6);
   ASSERT_TRUE(r->cancel());
@@ -187,7 +156,7 @@ TEST_F(Controller, InterruptDuringWaitSecKeepsTheWait) {
   const auto* flag = r->image().find_static("$FLAG");
   ASSERT_NE(flag, nullptr);
   const_cast<krcell::vm::Interpreter&>(r->interpreter()).statics()[flag->first] = 1;
-  ASSERT_TRUE(tick_until(*r, [&] { return r->state() == ProgramState::Ended; }))
+  ASSERT_TRUE(step_until(*r, [&] { return r->state() == ProgramState::Ended; }))
       << krcell::vm::program_state_name(r->state()) << " " << r->interpreter().error().message();
   EXPECT_EQ(value(*r, "$TIMER[5]"), 1);  // the routine ran once
   const double t = value(*r, "T");
@@ -248,7 +217,7 @@ TEST_F(Controller, SetKrlMsgWritesTheWindowWithItsParameter) {
                 "END\n");
   ASSERT_TRUE(r && r->begin({}));
   ASSERT_TRUE(r->start());
-  ASSERT_TRUE(tick_until(*r, [&] { return r->state() == ProgramState::Ended; }));
+  ASSERT_TRUE(step_until(*r, [&] { return r->state() == ProgramState::Ended; }));
   ASSERT_EQ(r->message_window().messages().size(), 1u);
   const auto& m = r->message_window().messages()[0];
   EXPECT_EQ(m.text, "Part 7 of ten done");
@@ -277,7 +246,7 @@ TEST_F(Controller, MsgQuitWaitsForTheAcknowledgement) {
   EXPECT_EQ(q.text, "Please acknowledge");
   EXPECT_EQ(q.kind, krcell::system::MessageKind::Ack);
   ASSERT_TRUE(r->message_window_mut().confirm(q.handle));
-  ASSERT_TRUE(tick_until(*r, [&] { return r->state() == ProgramState::Ended; }));
+  ASSERT_TRUE(step_until(*r, [&] { return r->state() == ProgramState::Ended; }));
   EXPECT_EQ(value(*r, "N"), 1);
 }
 

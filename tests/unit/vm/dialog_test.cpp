@@ -11,6 +11,7 @@
 #include <fstream>
 #include <string>
 
+#include "run_fixture.h"
 #include "vm/program_run.h"
 
 namespace {
@@ -22,38 +23,9 @@ using krcell::system::MessageKind;
 using krcell::vm::ProgramRun;
 using krcell::vm::ProgramState;
 
-class Dialog : public ::testing::Test {
+class Dialog : public krcell::vm::testing::ProgramFixture {
  protected:
-  std::unique_ptr<ProgramRun> load(const std::string& name, const std::string& text) {
-    dir_ = fs::temp_directory_path() / ("krcell-dlg-" + std::to_string(::getpid()) + "-" + name);
-    fs::create_directories(dir_);
-    const fs::path f = dir_ / (name + ".src");
-    std::ofstream(f) << text;
-    krcell::krl::DiagnosticSink diags;
-    auto run = ProgramRun::load(f.string(), {}, checked_, diags);
-    EXPECT_NE(run, nullptr) << "does not compile";
-    return run;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  template <typename P>
-  static bool tick_until(ProgramRun& r, P pred, int max_ticks = 5000) {
-    for (int i = 0; i < max_ticks; ++i) {
-      if (pred()) return true;
-      r.step();
-    }
-    return pred();
-  }
-  static double value(const ProgramRun& r, const std::string& path) {
-    const auto v = r.value_json(path);
-    if (!v || *v == "null") return std::nan("");
-    return std::stod(*v);
-  }
   static const Message* dialog(const ProgramRun& r) { return r.message_window().open_dialog(); }
-  std::unique_ptr<krcell::krl::CheckResult> checked_;
-  fs::path dir_;
 };
 
 // Soft keys 1 and 3 shown, 2 empty; the answer picks a branch.
@@ -98,7 +70,7 @@ TEST_F(Dialog, ProgramWaitsForTheAnswerAndContinuesWithIt) {
   auto r = load("dlg", kDlg);
   ASSERT_TRUE(r && r->begin({}));
   ASSERT_TRUE(r->start());
-  ASSERT_TRUE(tick_until(*r, [&] { return dialog(*r) != nullptr; }));
+  ASSERT_TRUE(step_until(*r, [&] { return dialog(*r) != nullptr; }));
   const Message d = *dialog(*r);
   EXPECT_EQ(d.kind, MessageKind::Dialog);
   EXPECT_EQ(d.text, "Take part 4 from which side?");
@@ -119,7 +91,7 @@ TEST_F(Dialog, ProgramWaitsForTheAnswerAndContinuesWithIt) {
 
   // Two seconds of robot time: the program keeps polling, nothing else happens.
   const double t0 = r->robot_time_s();
-  ASSERT_TRUE(tick_until(*r, [&] { return r->robot_time_s() >= t0 + 2.0; }));
+  ASSERT_TRUE(step_until(*r, [&] { return r->robot_time_s() >= t0 + 2.0; }));
   EXPECT_EQ(r->state(), ProgramState::Running);
   ASSERT_NE(dialog(*r), nullptr);
   EXPECT_GE(value(*r, "POLLS"), 19);  // a poll every 0.1 s (+ the first)
@@ -136,7 +108,7 @@ TEST_F(Dialog, ProgramWaitsForTheAnswerAndContinuesWithIt) {
   ASSERT_TRUE(w.answer_dialog(d.handle, 3));
   EXPECT_EQ(dialog(*r), nullptr);              // gone from the window at once
   EXPECT_FALSE(w.answer_dialog(d.handle, 1));  // answered once only
-  ASSERT_TRUE(tick_until(*r, [&] { return r->state() == ProgramState::Ended; }))
+  ASSERT_TRUE(step_until(*r, [&] { return r->state() == ProgramState::Ended; }))
       << r->interpreter().error().message();
   EXPECT_EQ(value(*r, "ANSWER"), 3);
   EXPECT_EQ(value(*r, "SIDE"), 1);
@@ -163,14 +135,14 @@ TEST_F(Dialog, BusyLoopWithoutWaitIsAnsweredToo) {
                 "END\n");
   ASSERT_TRUE(r && r->begin({}));
   ASSERT_TRUE(r->start());
-  ASSERT_TRUE(tick_until(*r, [&] { return dialog(*r) != nullptr; }));
+  ASSERT_TRUE(step_until(*r, [&] { return dialog(*r) != nullptr; }));
   for (int i = 0; i < 10; ++i) r->step();  // the instruction budget ends each tick
   EXPECT_EQ(r->state(), ProgramState::Running);
   const Message d = *dialog(*r);
   ASSERT_EQ(d.softkeys.size(), 7u);
   EXPECT_EQ(d.softkeys[6], "Yes");
   ASSERT_TRUE(r->message_window_mut().answer_dialog(d.handle, 7));
-  ASSERT_TRUE(tick_until(*r, [&] { return r->state() == ProgramState::Ended; }));
+  ASSERT_TRUE(step_until(*r, [&] { return r->state() == ProgramState::Ended; }));
   EXPECT_EQ(value(*r, "A"), 7);
 }
 
@@ -195,7 +167,7 @@ TEST_F(Dialog, RefusedWithoutSoftkeysOrWhileAnotherIsOpen) {
                 "END\n");
   ASSERT_TRUE(r && r->begin({}));
   ASSERT_TRUE(r->start());
-  ASSERT_TRUE(tick_until(*r, [&] { return r->state() == ProgramState::Ended; }))
+  ASSERT_TRUE(step_until(*r, [&] { return r->state() == ProgramState::Ended; }))
       << r->interpreter().error().message();
   EXPECT_EQ(value(*r, "H3"), -1);  // no soft key
   EXPECT_EQ(value(*r, "H4"), -1);  // a dialog is shown by SET_KRLDLG
@@ -211,7 +183,7 @@ TEST_F(Dialog, ResetRemovesTheOpenDialog) {
   auto r = load("rst", kDlg);
   ASSERT_TRUE(r && r->begin({}));
   ASSERT_TRUE(r->start());
-  ASSERT_TRUE(tick_until(*r, [&] { return dialog(*r) != nullptr; }));
+  ASSERT_TRUE(step_until(*r, [&] { return dialog(*r) != nullptr; }));
   const std::int32_t h = dialog(*r)->handle;
   ASSERT_TRUE(r->stop());
   ASSERT_TRUE(r->reset());
@@ -219,7 +191,7 @@ TEST_F(Dialog, ResetRemovesTheOpenDialog) {
   EXPECT_EQ(r->message_window().dialog_state(h), DialogState::Unknown);
   // Started again, the program shows a new dialog.
   ASSERT_TRUE(r->start());
-  ASSERT_TRUE(tick_until(*r, [&] { return dialog(*r) != nullptr; }));
+  ASSERT_TRUE(step_until(*r, [&] { return dialog(*r) != nullptr; }));
   EXPECT_NE(dialog(*r)->handle, h);
 }
 
@@ -234,7 +206,7 @@ TEST_F(Dialog, MsgLibMsgDialogWithOmittedArguments) {
                 "END\n");
   ASSERT_TRUE(r && r->begin({}));
   ASSERT_TRUE(r->start());
-  ASSERT_TRUE(tick_until(*r, [&] { return dialog(*r) != nullptr; }))
+  ASSERT_TRUE(step_until(*r, [&] { return dialog(*r) != nullptr; }))
       << krcell::vm::program_state_name(r->state()) << " " << r->interpreter().error().message();
   const Message d = *dialog(*r);
   EXPECT_EQ(d.text, "Gripper 2 closed?");
@@ -245,7 +217,7 @@ TEST_F(Dialog, MsgLibMsgDialogWithOmittedArguments) {
   for (int i = 0; i < 30; ++i) r->step();
   EXPECT_EQ(r->state(), ProgramState::Running);
   ASSERT_TRUE(r->message_window_mut().answer_dialog(d.handle, 2));
-  ASSERT_TRUE(tick_until(*r, [&] { return r->state() == ProgramState::Ended; }))
+  ASSERT_TRUE(step_until(*r, [&] { return r->state() == ProgramState::Ended; }))
       << r->interpreter().error().message();
   EXPECT_EQ(value(*r, "N"), 20);
 }
@@ -258,7 +230,7 @@ TEST_F(Dialog, MsgDialogWithoutSoftkeysReturnsAtOnce) {
                 "END\n");
   ASSERT_TRUE(r && r->begin({}));
   ASSERT_TRUE(r->start());
-  ASSERT_TRUE(tick_until(
+  ASSERT_TRUE(step_until(
       *r, [&] { return r->state() == ProgramState::Ended; }, 100))
       << r->interpreter().error().message();
   EXPECT_EQ(value(*r, "ANS"), 0);

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "run_fixture.h"
 #include "vm/program_run.h"
 
 namespace {
@@ -60,35 +61,8 @@ class EventLog : public krcell::vm::TickObserver {
   std::array<bool, 16> last_{};
 };
 
-class Interrupts : public ::testing::Test {
+class Interrupts : public krcell::vm::testing::ProgramFixture {
  protected:
-  std::unique_ptr<ProgramRun> load(const std::string& name, const std::string& src,
-                                   const std::string& dat = {}) {
-    dir_ = fs::temp_directory_path() / ("krcell-int-" + std::to_string(::getpid()) + "-" + name);
-    fs::create_directories(dir_);
-    const fs::path f = dir_ / (name + ".src");
-    std::ofstream(f) << src;
-    if (!dat.empty()) std::ofstream(dir_ / (name + ".dat")) << dat;
-    krcell::krl::DiagnosticSink diags;
-    auto run = ProgramRun::load(f.string(), {}, checked_, diags);
-    if (run == nullptr) {
-      std::string why;
-      if (checked_) {
-        for (const auto& d : checked_->user_diagnostics()) {
-          why += std::to_string(d.loc.line) + ":" + std::to_string(d.number()) + " " + d.message() +
-                 "\n";
-        }
-      }
-      for (const auto& d : diags.all())
-        why += std::to_string(d.number()) + " " + d.message() + "\n";
-      ADD_FAILURE() << "does not compile:\n" << why;
-    }
-    return run;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
   bool begin(ProgramRun& r, const char* mode_op = "T1") {
     krcell::vm::RunOptions o;
     o.observer = &log_;
@@ -105,19 +79,6 @@ class Interrupts : public ::testing::Test {
     }
     return r.state() == ProgramState::Ended;
   }
-  static double value(const ProgramRun& r, const std::string& path) {
-    const auto v = r.value_json(path);
-    if (!v || *v == "null") return std::nan("");
-    return std::stod(*v);
-  }
-  static void set_input(ProgramRun& r, std::uint32_t index, bool v) {
-    InputEvent ev;
-    ev.index = index;
-    ev.value = v ? 1.0f : 0.0f;
-    r.inject_input(ev);
-  }
-  std::unique_ptr<krcell::krl::CheckResult> checked_;
-  fs::path dir_;
   EventLog log_;
 };
 

@@ -1,5 +1,6 @@
-// A program run on the virtual clock, tick by tick, for the interrupt, stop and DIGIN tests:
-// load a program from text, begin with options, an event log of $OUT changes with the time.
+// A program run on the virtual clock, tick by tick, for the controller, dialog, interrupt, stop
+// and DIGIN tests: load a program from text, step it, read its values; RunFixture adds an event
+// log of $OUT changes with the time.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -51,7 +52,7 @@ class OutLog : public TickObserver {
   std::vector<bool> last_;
 };
 
-class RunFixture : public ::testing::Test {
+class ProgramFixture : public ::testing::Test {
  protected:
   /// `dat`: the program's data list ("" for none).
   std::unique_ptr<ProgramRun> load(const std::string& name, const std::string& src,
@@ -81,11 +82,6 @@ class RunFixture : public ::testing::Test {
   void TearDown() override {
     std::error_code ec;
     std::filesystem::remove_all(dir_, ec);
-  }
-  RunOptions options() {
-    RunOptions o;
-    o.observer = &log_;
-    return o;
   }
   /// Steps until `done` holds (checked before each tick) or max_ticks; true if it held.
   static bool step_until(ProgramRun& r, const std::function<bool()>& done, int max_ticks = 5000) {
@@ -123,6 +119,15 @@ class RunFixture : public ::testing::Test {
   }
   std::unique_ptr<krl::CheckResult> checked_;
   std::filesystem::path dir_;
+};
+
+class RunFixture : public ProgramFixture {
+ protected:
+  RunOptions options() {
+    RunOptions o;
+    o.observer = &log_;
+    return o;
+  }
   OutLog log_;
 };
 
