@@ -251,3 +251,30 @@ TEST_F(Controller, MsgQuitWaitsForTheAcknowledgement) {
 }
 
 }  // namespace
+
+// The tick's budget counts jumps, calls and returns (docs/runtime.md): an endless LOOP of one
+// statement runs exactly budget_per_tick iterations per tick, and the interpreter's count of
+// dispatches grows by the budget.
+TEST_F(Controller, BudgetEndsEveryTickAfterItsJumps) {
+  auto r = load("budget",
+                "DEF BUDGET()\n"
+                "  INT N\n"
+                "  N = 0\n"
+                "  LOOP\n"
+                "    N = N + 1\n"
+                "  ENDLOOP\n"
+                "END\n");
+  ASSERT_TRUE(r);
+  krcell::vm::RunOptions o;
+  o.budget_per_tick = 1000;
+  ASSERT_TRUE(r->begin(o) && r->start());
+  ASSERT_TRUE(step_until(*r, [&] { return value(*r, "N") > 0; }));
+  for (int k = 0; k < 3; ++k) {
+    const double n0 = value(*r, "N");
+    const std::uint64_t i0 = r->interpreter().instructions();
+    r->step();
+    EXPECT_EQ(value(*r, "N") - n0, 1000.0) << "tick " << k;
+    EXPECT_EQ(r->interpreter().instructions() - i0, 1000u) << "tick " << k;
+    EXPECT_EQ(r->state(), ProgramState::Running);
+  }
+}
