@@ -572,16 +572,9 @@ struct DdsSource::Impl : public fdds::DomainParticipantListener {
     r.reply.on_sample = [this](const msg::CommandReply& s) { on_reply(s); };
 
     using krcell::dds::TopicKind;
-    bool ok = add_reader(r, t_state, "state", TopicKind::State, r.state);
-    ok = add_reader(r, t_io, "io", TopicKind::Io, r.io) && ok;
-    ok = add_reader(r, t_messages, "messages", TopicKind::Messages, r.messages) && ok;
-    ok = add_reader(r, t_plugins, "plugins", TopicKind::Plugins, r.plugins) && ok;
-    ok = add_reader(r, t_calibration, "calibration", TopicKind::Calibration, r.calibration) && ok;
-    ok = add_reader(r, t_datalists, "datalists", TopicKind::Datalists, r.datalists) && ok;
-    ok = add_reader(r, t_config, "config", TopicKind::Config, r.config) && ok;
-    ok = add_reader(r, t_program, "program", TopicKind::Program, r.program) && ok;
-    ok = add_reader(r, t_reply, "command/reply", TopicKind::CommandReply, r.reply) && ok;
-    if (!ok) std::cerr << "krcell dashboard: " << cell << "/" << name << " partly subscribed\n";
+    // The command writer and the robot's entry first: the readers' first sample makes the
+    // robot known to the dashboard, and a command sent then must find it (submit()). The
+    // entry is only removed by stop() after this worker thread has ended.
     const std::string req_name = krcell::dds::topic_name(cell, name, "command/request");
     fdds::Topic* req_topic =
         participant->create_topic(req_name, t_request.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
@@ -597,8 +590,21 @@ struct DdsSource::Impl : public fdds::DomainParticipantListener {
         model.set_operator(false, model.identity() + " (no command permission on DDS)");
       }
     }
-    std::lock_guard lock(mutex);
-    robots[{cell, name}] = std::move(owned);
+    {
+      std::lock_guard lock(mutex);
+      robots[{cell, name}] = std::move(owned);
+    }
+    // The replies before the state: the state's first sample may bring the first command.
+    bool ok = add_reader(r, t_reply, "command/reply", TopicKind::CommandReply, r.reply);
+    ok = add_reader(r, t_state, "state", TopicKind::State, r.state) && ok;
+    ok = add_reader(r, t_io, "io", TopicKind::Io, r.io) && ok;
+    ok = add_reader(r, t_messages, "messages", TopicKind::Messages, r.messages) && ok;
+    ok = add_reader(r, t_plugins, "plugins", TopicKind::Plugins, r.plugins) && ok;
+    ok = add_reader(r, t_calibration, "calibration", TopicKind::Calibration, r.calibration) && ok;
+    ok = add_reader(r, t_datalists, "datalists", TopicKind::Datalists, r.datalists) && ok;
+    ok = add_reader(r, t_config, "config", TopicKind::Config, r.config) && ok;
+    ok = add_reader(r, t_program, "program", TopicKind::Program, r.program) && ok;
+    if (!ok) std::cerr << "krcell dashboard: " << cell << "/" << name << " partly subscribed\n";
   }
 
   void on_reply(const msg::CommandReply& s) {

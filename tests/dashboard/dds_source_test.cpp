@@ -158,18 +158,22 @@ TEST(DdsSource, FollowsACellAndRoundTripsACommand) {
   EXPECT_EQ(prog.find("modules")->items()[0].find("text")->as_string(), "DEF DEMO( )\nEND\n");
   std::filesystem::remove_all(programs);
 
-  // The dashboard registers the robot's command writer right after creating its readers, so
-  // its first topics may arrive a moment before: a submission answered at once with "unknown
-  // robot" or "not matched yet" is repeated.
+  // The robot is known with its command writer before its first topic arrives: no "no robot"
+  // once the dashboard shows it. The cell's command reader may match the writer a moment after
+  // the state reader matched the cell's writer: a submission answered at once with "the cell
+  // does not take commands" is repeated.
   std::shared_future<CommandReply> got;
+  int no_robot = 0;
   ASSERT_TRUE(tick_until(tick, [&] {
     auto reply = std::make_shared<std::promise<CommandReply>>();
     got = reply->get_future().share();
     source.submit(Command{"t1", "R7", "ack", R"({"message":42})"},
                   [reply](CommandReply r) { reply->set_value(std::move(r)); });
-    return got.wait_for(std::chrono::seconds(0)) != std::future_status::ready ||
-           got.get().code != CommandReply::kRefusedUnknown;
-  })) << "the dashboard never knew the robot";
+    if (got.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return true;
+    if (got.get().text.rfind("no robot", 0) == 0) ++no_robot;
+    return got.get().code != CommandReply::kRefusedUnknown;
+  })) << "the cell never took the command";
+  EXPECT_EQ(no_robot, 0) << "a command found no robot after its topics had arrived";
   ASSERT_TRUE(tick_until(tick, [&] {
     return got.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
   })) << "no reply to the acknowledgement";
