@@ -70,8 +70,11 @@ struct RobotModel {
   /// strobe_level: HIGH|LOW}`): the input range, $DIGINnCODE, $STROBEn and $STROBEnLEV the
   /// controller uses when no I/O plugin serves the channel. bits == 0: not configured.
   struct Digin {
-    std::uint32_t first_in = 0, bits = 0, strobe = 0;
-    bool is_signed = false, strobe_high = true;
+    std::uint32_t first_in = 0;  ///< SIGNAL $DIGINn $IN[first_in] TO $IN[first_in + bits - 1]
+    std::uint32_t bits = 0;      ///< 1..32; 0: not configured
+    bool is_signed = false;      ///< $DIGINnCODE: #SIGNED (two's complement) or #UNSIGNED
+    std::uint32_t strobe = 0;    ///< SIGNAL $STROBEn $OUT[strobe]; 0: no strobe output
+    bool strobe_high = true;     ///< $STROBEnLEV: TRUE = high pulse, FALSE = low pulse
   };
   std::array<Digin, 6> digin{};
 };

@@ -16,19 +16,14 @@
 #include <cstdint>
 #include <string>
 
+#include "motion/robot_model.h"
 #include "vm/image.h"
 #include "vm/interpreter.h"
 
 namespace krcell::vm {
 
-/// Machine data of one $DIGINn (manual 5.6). bits == 0: not configured.
-struct DiginConfig {
-  std::uint32_t first_in = 0;  ///< SIGNAL $DIGINn $IN[first_in] TO $IN[first_in + bits - 1]
-  std::uint32_t bits = 0;      ///< 1..32
-  bool is_signed = false;      ///< $DIGINnCODE: #SIGNED (two's complement) or #UNSIGNED
-  std::uint32_t strobe = 0;    ///< SIGNAL $STROBEn $OUT[strobe]; 0: no strobe output
-  bool strobe_high = true;     ///< $STROBEnLEV: TRUE = high pulse, FALSE = low pulse
-};
+/// Machine data of one $DIGINn (manual 5.6): the robot model's `digin:` entry.
+using DiginConfig = motion::RobotModel::Digin;
 using DiginMachineData = std::array<DiginConfig, 6>;
 
 /// Interprets `bits` raw bits (bit 0 = $IN[first_in]) as #SIGNED or #UNSIGNED.

@@ -196,10 +196,7 @@ bool ProgramRun::begin(const RunOptions& options) {
     // the robot model's `digin:` when the options configure no channel.
     DiginMachineData md = options.digin;
     if (std::all_of(md.begin(), md.end(), [](const DiginConfig& c) { return c.bits == 0; })) {
-      for (std::size_t k = 0; k < md.size(); ++k) {
-        const motion::RobotModel::Digin& g = model.digin[k];
-        md[k] = DiginConfig{g.first_in, g.bits, g.is_signed, g.strobe, g.strobe_high};
-      }
+      md = model.digin;
     }
     const StaticVar* in = image_->find_static("$IN");
     const StaticVar* out = image_->find_static("$OUT");
