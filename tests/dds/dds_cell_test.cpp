@@ -15,6 +15,7 @@
 #include "convert.h"
 #include "proc.h"
 #include "security.h"
+#include "test_participant.h"
 
 using namespace krcell::dds;
 using krcell::dds::test::Child;
@@ -44,22 +45,11 @@ std::vector<std::string> probe_args(int domain, std::vector<std::string> extra) 
   return a;
 }
 
-struct Participant {
-  eprosima::fastdds::dds::DomainParticipant* p = nullptr;
-  explicit Participant(ParticipantOptions o) { p = create_participant(o); }
-  explicit Participant(int domain) {
-    ParticipantOptions o;
-    o.name = "dds_cell_test";
-    o.domain_id = domain;
-    o.localhost_only = true;
-    p = create_participant(o);
-  }
-  ~Participant() { delete_participant(p); }
+struct Participant : krcell::dds::test::TestParticipant {
+  using TestParticipant::TestParticipant;
+  explicit Participant(int domain) : TestParticipant(domain, "dds_cell_test") {}
 };
-
-std::string client_id(const char* tag) {
-  return std::string(tag) + "-" + std::to_string(getpid());
-}
+using krcell::dds::test::client_id;
 
 // Highest n of the fake cell's "handled <n> <kind>" notify messages (commands that reached it).
 int handled(const m::MessageWindow& w) {

@@ -25,6 +25,7 @@
 #include "client.h"
 #include "convert.h"
 #include "proc.h"
+#include "test_participant.h"
 
 using namespace krcell::dds;
 using krcell::dds::test::Child;
@@ -101,21 +102,11 @@ class ServeCell {
   Child proc_;
 };
 
-struct Participant {
-  eprosima::fastdds::dds::DomainParticipant* p = nullptr;
-  explicit Participant(int domain) {
-    ParticipantOptions o;
-    o.name = "dds_serve_test";
-    o.domain_id = domain;
-    o.localhost_only = true;
-    p = create_participant(o);
-  }
-  ~Participant() { delete_participant(p); }
+struct Participant : krcell::dds::test::TestParticipant {
+  using TestParticipant::TestParticipant;
+  explicit Participant(int domain) : TestParticipant(domain, "dds_serve_test") {}
 };
-
-std::string client_id(const char* tag) {
-  return std::string(tag) + "-" + std::to_string(getpid());
-}
+using krcell::dds::test::client_id;
 
 m::CommandReply send(CellClient& c, m::CommandRequest r) {
   const auto kind = r.kind();
