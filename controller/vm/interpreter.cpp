@@ -280,7 +280,7 @@ void Interpreter::tick_pulses() {
       // DELAY < 0 on $VEL_ACT: the code reads the velocity of `|delay|` ahead, then the
       // cell gets this cycle's value back.
       double ahead = 0;
-      const bool fc = c.forecast && forecast_ && forecast_(-c.delay_s, ahead);
+      const bool fc = c.vel != nullptr && forecast_ && forecast_(-c.delay_s, ahead);
       const std::uint32_t cell = fc ? c.vel->first : 0;
       std::uint32_t saved = 0;
       std::uint8_t saved_valid = 0;
@@ -667,14 +667,19 @@ RunStatus Interpreter::run(std::uint64_t budget) {
 #define TARGET(p) ((p) + (p)->a)  // the jump target of instruction p (a is relative)
 #define SYNC() (f->pc = PC())
 #define CODE() img_.codes[static_cast<std::size_t>(f->code)]
-#define RELOAD()                      \
+// Continue in frame f: its code's instructions and array shapes, its cells, its position.
+#define ENTER_FRAME()                 \
   do {                                \
-    f = &frames_.back();              \
     dims = tcode[f->code].dims;       \
     B = tcode[f->code].start;         \
     ip = B + f->pc;                   \
     S = stack_.data() + f->fp;        \
     SV = stack_valid_.data() + f->fp; \
+  } while (0)
+#define RELOAD()         \
+  do {                   \
+    f = &frames_.back(); \
+    ENTER_FRAME();       \
   } while (0)
 #define INVALID_OPERAND(r)                          \
   do {                                              \
@@ -1349,15 +1354,11 @@ RunStatus Interpreter::run(std::uint64_t budget) {
 #define PLAIN_RETURN()                                                                             \
   ((f->int_prio | static_cast<std::uint8_t>(f->braked)) == 0 && !in_eval_ && frames_.size() > 1 && \
    ((local_int_levels_ >> frames_.size()) & 1u) == 0)
-#define INTO_CALLER()                 \
-  do {                                \
-    frames_.pop_back();               \
-    --f;                              \
-    S = stack_.data() + f->fp;        \
-    SV = stack_valid_.data() + f->fp; \
-    dims = tcode[f->code].dims;       \
-    B = tcode[f->code].start;         \
-    ip = B + f->pc;                   \
+#define INTO_CALLER()   \
+  do {                  \
+    frames_.pop_back(); \
+    --f;                \
+    ENTER_FRAME();      \
   } while (0)
   L_RET_VAL:
     if (ip->c != 0) CHECK1(ip->a);  // a scalar result: an invalid value is an error at RETURN
@@ -1631,7 +1632,6 @@ RunStatus Interpreter::run(std::uint64_t budget) {
       cyclic_.back().delay_s = ca.delay_s;
       if (ca.anout && ca.delay_s < 0 && code_reads(ca.code, "$VEL_ACT")) {
         cyclic_.back().vel = img_.find_static("$VEL_ACT");
-        cyclic_.back().forecast = cyclic_.back().vel != nullptr;
       }
     }
     ++ip;
@@ -1737,6 +1737,7 @@ out_of_budget:
 #undef PLAIN_RETURN
 #undef INTO_CALLER
 #undef RELOAD
+#undef ENTER_FRAME
 #undef INVALID_OPERAND
 #undef CHECK1
 #undef CHECK2

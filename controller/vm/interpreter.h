@@ -412,11 +412,12 @@ class Interpreter {
     std::uint32_t key;  // static cell of the analog channel
     std::int32_t code;
     bool anout;
-    double delay_s = 0;              // ANOUT DELAY (interrupts_rt.cpp: apply_anout_delay)
-    bool forecast = false;           // DELAY < 0 and the code reads $VEL_ACT: use forecast_
-    const StaticVar* vel = nullptr;  // forecast: $VEL_ACT, looked up at ANOUT ON
-    bool held = false;               // ANIN ON: the input is invalid, the target keeps its value
-    std::vector<float> history{};    // DELAY > 0: computed values of the last cycles (ring)
+    double delay_s = 0;  // ANOUT DELAY (interrupts_rt.cpp: apply_anout_delay)
+    // DELAY < 0 and the code reads $VEL_ACT: that variable, looked up at ANOUT ON (the code
+    // reads forecast_'s value); nullptr otherwise.
+    const StaticVar* vel = nullptr;
+    bool held = false;             // ANIN ON: the input is invalid, the target keeps its value
+    std::vector<float> history{};  // DELAY > 0: computed values of the last cycles (ring)
     std::size_t head = 0, filled = 0;
     float last = 0;  // DELAY < 0: the previous computed value
     system::RobotTimeNs last_t = -1;

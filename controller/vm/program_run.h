@@ -41,6 +41,7 @@ enum class RunEnd : std::uint8_t { Ended, Error, Stopped, Timeout };
 /// Program states as on the controller (the pendant's status bar).
 enum class ProgramState : std::uint8_t { None, Selected, Running, Stopped, Ended, Error };
 const char* program_state_name(ProgramState s);  ///< "none", "selected", "running" ...
+const char* run_end_name(RunEnd e);              ///< "ended", "error", "stopped", "timeout"
 
 /// The fields of a notification line of ProgramRun::messages() ("MODULE:LINE: note NUMBER:
 /// text", see ProgramRun::note); nullopt for the other lines.
@@ -50,7 +51,6 @@ struct NoteFields {
   std::uint32_t number = 0;
 };
 std::optional<NoteFields> parse_note(std::string_view message);
-const char* run_end_name(RunEnd e);  ///< "ended", "error", "stopped", "timeout"
 
 class ProgramRun;
 
